@@ -10,6 +10,7 @@
 #include <hybeam/coupling/case.h>
 #include <hybeam/coupling/simulation.h>
 #include <hybeam/fem/fe_solver.h>
+#include <hybeam/sph/sph_solver.h>
 #include <hybeam/io/log.h>
 #include <hybeam/io/run_folder.h>
 
@@ -25,6 +26,7 @@ namespace hybeam
     Material::declare_parameters(prm);
     Striker::declare_parameters(prm);
     FESolver<2>::Parameters::declare_parameters(prm);
+    SPHSolver<2>::Parameters::declare_parameters(prm);
     InitialVelocity::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
     CheckParameters::declare_parameters(prm);
@@ -47,6 +49,8 @@ namespace hybeam
       striker.parse_parameters(prm, geometry.height());
       FESolver<2>::Parameters fe;
       fe.parse_parameters(prm);
+      SPHSolver<2>::Parameters sph;
+      sph.parse_parameters(prm);
       OutputParameters output;
       output.parse_parameters(prm);
       CheckParameters checks;

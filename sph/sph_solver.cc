@@ -1,0 +1,1607 @@
+// Pseudo-spring SPH (PHYSICS.md §1; formulas and choices in
+// docs/theory_sph.md): lattice, spring network, rates, damage on springs,
+// contact, time stepping. Deterministic threading: see thread_pool.h.
+
+#include <deal.II/base/symmetric_tensor.h>
+
+#include <hybeam/core/exceptions.h>
+#include <hybeam/sph/sph_solver.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+
+namespace hybeam
+{
+  using dealii::Point;
+  using dealii::SymmetricTensor;
+  using dealii::Tensor;
+
+  namespace
+  {
+    constexpr std::uint32_t second_bit = 0x80000000u;
+    constexpr std::uint32_t index_mask = 0x7fffffffu;
+    constexpr std::size_t   block_size = 1024;
+
+    // ---------------------------------------------------------------
+    // Correction matrix C = B^-1 (pseudo-inverse when near singular).
+    // B = sum f V_j grad W (x) (x_j - x_i) is symmetric positive
+    // semi-definite because grad_i W_ij is parallel to x_i - x_j.
+
+    inline Tensor<2, 2>
+    correction_matrix(const Tensor<2, 2> &B, const double threshold)
+    {
+      Tensor<2, 2> C;
+      const double a  = B[0][0];
+      const double b  = 0.5 * (B[0][1] + B[1][0]);
+      const double d  = B[1][1];
+      const double mm = 0.5 * (a + d);
+      const double r  = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+      const double l1 = mm + r, l2 = mm - r;
+      if (!(l1 > 0.))
+        return C;
+      if (l2 > threshold * l1)
+        {
+          const double s = 1. / (a * d - b * b);
+          C[0][0]        = s * d;
+          C[1][1]        = s * a;
+          C[0][1] = C[1][0] = -s * b;
+          return C;
+        }
+      // Rank one: keep the direction of the largest eigenvalue.
+      double n0 = b, n1 = l1 - a;
+      if (n0 * n0 + n1 * n1 < (l1 - d) * (l1 - d) + b * b)
+        n0 = l1 - d, n1 = b;
+      const double nn = n0 * n0 + n1 * n1;
+      if (!(nn > 0.))
+        {
+          // Diagonal B: the largest diagonal entry.
+          if (a >= d)
+            C[0][0] = 1. / a;
+          else
+            C[1][1] = 1. / d;
+          return C;
+        }
+      const double s = 1. / (l1 * nn);
+      C[0][0]        = s * n0 * n0;
+      C[1][1]        = s * n1 * n1;
+      C[0][1] = C[1][0] = s * n0 * n1;
+      return C;
+    }
+
+    inline Tensor<2, 3>
+    correction_matrix(const Tensor<2, 3> &B, const double threshold)
+    {
+      SymmetricTensor<2, 3> S;
+      for (unsigned int a = 0; a < 3; ++a)
+        for (unsigned int b = a; b < 3; ++b)
+          S[a][b] = 0.5 * (B[a][b] + B[b][a]);
+      // Eigenvalues of a symmetric 3x3 (trigonometric method).
+      const double p1 = S[0][1] * S[0][1] + S[0][2] * S[0][2] + S[1][2] * S[1][2];
+      const double q  = dealii::trace(S) / 3.;
+      const double p2 = (S[0][0] - q) * (S[0][0] - q) + (S[1][1] - q) * (S[1][1] - q) +
+                       (S[2][2] - q) * (S[2][2] - q) + 2. * p1;
+      const double p = std::sqrt(p2 / 6.);
+      double       lmax, lmin;
+      if (p <= 1e-14 * std::abs(q))
+        lmax = lmin = q;
+      else
+        {
+          const SymmetricTensor<2, 3> Bn = (1. / p) * (S - q * dealii::unit_symmetric_tensor<3>());
+          const double                rr = std::clamp(0.5 * dealii::determinant(Bn), -1., 1.);
+          const double                phi = std::acos(rr) / 3.;
+          lmax = q + 2. * p * std::cos(phi);
+          lmin = q + 2. * p * std::cos(phi + 2. * M_PI / 3.);
+        }
+      Tensor<2, 3> C;
+      if (!(lmax > 0.))
+        return C;
+      if (lmin > threshold * lmax)
+        {
+          const SymmetricTensor<2, 3> Si = dealii::invert(S);
+          for (unsigned int a = 0; a < 3; ++a)
+            for (unsigned int b = 0; b < 3; ++b)
+              C[a][b] = Si[a][b];
+          return C;
+        }
+      const auto eig = dealii::eigenvectors(S);
+      for (const auto &e : eig)
+        if (e.first > threshold * lmax)
+          for (unsigned int a = 0; a < 3; ++a)
+            for (unsigned int b = 0; b < 3; ++b)
+              C[a][b] += e.second[a] * e.second[b] / e.first;
+      return C;
+    }
+
+    // Artificial stress (Gray, Monaghan & Swift 2001): R = sum over
+    // principal directions of -eps sigma_a n_a n_a for tensile sigma_a.
+    inline SymmetricTensor<2, 2>
+    artificial_stress(const Tensor<2, 2> &s, const double eps)
+    {
+      const double a = s[0][0], b = s[0][1], d = s[1][1];
+      const double mm = 0.5 * (a + d), r = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+      const double l1 = mm + r, l2 = mm - r;
+      SymmetricTensor<2, 2> R;
+      if (l1 <= 0.)
+        return R;
+      const double theta = 0.5 * std::atan2(2. * b, a - d);
+      const double cs = std::cos(theta), sn = std::sin(theta);
+      const double r1 = l1 > 0. ? -eps * l1 : 0.;
+      const double r2 = l2 > 0. ? -eps * l2 : 0.;
+      R[0][0] = r1 * cs * cs + r2 * sn * sn;
+      R[1][1] = r1 * sn * sn + r2 * cs * cs;
+      R[0][1] = (r1 - r2) * cs * sn;
+      return R;
+    }
+
+    inline SymmetricTensor<2, 3>
+    artificial_stress(const Tensor<2, 3> &s, const double eps)
+    {
+      SymmetricTensor<2, 3> S, R;
+      for (unsigned int a = 0; a < 3; ++a)
+        for (unsigned int b = a; b < 3; ++b)
+          S[a][b] = s[a][b];
+      if (dealii::trace(S) <= 0. && dealii::second_invariant(S) >= 0. && dealii::determinant(S) <= 0.)
+        {
+          // All principal stresses <= 0 (Descartes' rule on the characteristic
+          // polynomial): nothing to do.
+          return R;
+        }
+      for (const auto &e : dealii::eigenvectors(S))
+        if (e.first > 0.)
+          R -= (eps * e.first) * dealii::symmetrize(dealii::outer_product(e.second, e.second));
+      return R;
+    }
+
+    /**
+     * Weighted least-squares fit of a field around particle i with a
+     * quadratic basis p(d) = [d/h, (d (x) d)/h^2 (upper triangle, diagonal
+     * halved)]: M = sum_j w_j p_j p_j^T; the gradient weight of neighbour j
+     * is w_j [M^-1 p_j]_(0..dim-1) / h, exact for quadratic fields.
+     */
+    template <int dim>
+    struct QuadraticFit
+    {
+      static constexpr int n_basis = dim == 2 ? 5 : 9;
+      using Vec                    = Eigen::Matrix<double, n_basis, 1>;
+      using Mat                    = Eigen::Matrix<double, n_basis, n_basis>;
+      Mat                 M = Mat::Zero();
+      Eigen::LDLT<Mat>    ldlt;
+      Eigen::Matrix<double, dim, n_basis> G; // first dim rows of M^-1
+
+      static Vec
+      basis(const Tensor<1, dim> &d, const double h)
+      {
+        Vec          p;
+        const double s = 1. / h;
+        for (int a = 0; a < dim; ++a)
+          p[a] = d[a] * s;
+        if constexpr (dim == 2)
+          {
+            p[2] = 0.5 * p[0] * p[0];
+            p[3] = p[0] * p[1];
+            p[4] = 0.5 * p[1] * p[1];
+          }
+        else
+          {
+            p[3] = 0.5 * p[0] * p[0];
+            p[4] = 0.5 * p[1] * p[1];
+            p[5] = 0.5 * p[2] * p[2];
+            p[6] = p[0] * p[1];
+            p[7] = p[0] * p[2];
+            p[8] = p[1] * p[2];
+          }
+        return p;
+      }
+
+      void
+      add(const Tensor<1, dim> &d, const double weight, const double h)
+      {
+        const Vec p = basis(d, h);
+        M.noalias() += weight * p * p.transpose();
+      }
+
+      bool
+      factorize()
+      {
+        // Ridge on the quadratic coefficients only: a linear field keeps its
+        // exact (zero-residual) fit, identifiable curvatures are fitted, and
+        // a curvature the stencil cannot see (e.g. d2/dn2 on a one-sided
+        // two-row face stencil) is set to zero instead of making M singular.
+        double qmax = 0.;
+        for (int a = dim; a < n_basis; ++a)
+          qmax = std::max(qmax, M(a, a));
+        for (int a = dim; a < n_basis; ++a)
+          M(a, a) += 1e-4 * qmax;
+        ldlt.compute(M);
+        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-10) || !ldlt.isPositive())
+          return false;
+        const Mat inv = ldlt.solve(Mat::Identity());
+        G             = inv.template topRows<dim>();
+        return G.allFinite();
+      }
+
+      Tensor<1, dim>
+      weight(const Tensor<1, dim> &d, const double w, const double h) const
+      {
+        const Eigen::Matrix<double, dim, 1> g = G * basis(d, h);
+        Tensor<1, dim>                      out;
+        for (int a = 0; a < dim; ++a)
+          out[a] = w * g[a] / h;
+        return out;
+      }
+    };
+
+    template <int dim>
+    bool
+    finite(const Tensor<1, dim> &t)
+    {
+      for (unsigned int d = 0; d < dim; ++d)
+        if (!std::isfinite(t[d]))
+          return false;
+      return true;
+    }
+
+    template <int dim>
+    std::string
+    point_text(const Tensor<1, dim> &p)
+    {
+      std::string s = "(";
+      for (unsigned int d = 0; d < dim; ++d)
+        s += (d ? ", " : "") + internal::concat(p[d]);
+      return s + ")";
+    }
+  } // namespace
+
+  // =================================================================
+  // Construction and setup
+  // =================================================================
+
+  template <int dim>
+  SPHSolver<dim>::SPHSolver(const Parameters &parameters,
+                            const Geometry &  geometry,
+                            const Material &  material)
+    : params(parameters)
+    , geometry(geometry)
+    , material(material)
+    , pool(std::make_unique<sph::ThreadPool>(parameters.threads))
+  {
+    HYBEAM_CHECK_INPUT(dim == 3 || material.stress_state() != StressState::three_dimensional,
+                       "sph: a 2D model needs material stress state plane stress or plane strain.");
+    HYBEAM_CHECK_INPUT(dim == 2 || material.stress_state() == StressState::three_dimensional,
+                       "sph: a 3D model needs material stress state 3d.");
+  }
+
+  template <int dim>
+  SPHSolver<dim>::~SPHSolver() = default;
+
+  template <int dim>
+  void
+  SPHSolver<dim>::setup(const std::vector<std::array<double, 4>> &regions)
+  {
+    const double dx    = params.dx;
+    const double x_lo  = geometry.x_min();
+    const double x_hi  = geometry.x_max();
+    const double H     = geometry.height();
+    const double B     = geometry.breadth;
+    const double ext[3] = {x_hi - x_lo, H, B};
+
+    std::array<long, 3> n = {{1, 1, 1}};
+    for (unsigned int d = 0; d < dim; ++d)
+      {
+        n[d]       = std::max(1L, std::lround(ext[d] / dx));
+        spacing[d] = ext[d] / n[d];
+      }
+    if (dim == 2)
+      spacing[2] = B;
+    HYBEAM_CHECK_INPUT(n[1] >= 2,
+                       "sph/particle spacing = ", dx, " m leaves fewer than 2 particle layers "
+                       "through the height ", H, " m of the body; allowed: dx <= ", 0.5 * H, " m.");
+    double s_min = spacing[0], s_max = spacing[0];
+    for (unsigned int d = 1; d < dim; ++d)
+      s_min = std::min(s_min, spacing[d]), s_max = std::max(s_max, spacing[d]);
+    HYBEAM_CHECK_INPUT(s_max <= 1.1 * s_min,
+                       "sph/particle spacing = ", dx, " m does not fit the body: the lattice "
+                       "spacings ", spacing[0], ", ", spacing[1], dim == 3 ? ", " : "",
+                       dim == 3 ? internal::concat(spacing[2]) : std::string(),
+                       " m differ by more than 10%. Choose dx so that it divides the length, "
+                       "height", dim == 3 ? " and breadth" : "", " of the body (nearly) exactly.");
+
+    h      = params.h_over_dx * dx;
+    kernel = sph::Kernel(params.kernel, dim, h);
+    rho0   = material.density();
+    c_ref  = material.wave_speed();
+    c_ratio_ref      = material.sound_speed(1.);
+    w_dx             = kernel.value(dx);
+    ks               = dim == 2 ? 1. / B : 1.;
+    contact_distance = s_min;
+
+    const bool   hybrid = !regions.empty();
+    const long   walls  = hybrid ? 0 : long(params.wall_layers);
+    const bool   clamps = !hybrid && geometry.kind == Geometry::Kind::beam &&
+                        (geometry.left_clamped() || geometry.right_clamped());
+    const long   j_lo = clamps ? -walls : 0, j_hi = clamps ? n[1] + walls : n[1];
+    const long   nj   = j_hi - j_lo;
+    const double mass = rho0 * spacing[0] * spacing[1] * spacing[2];
+
+    // Global lattice: index (i, j, k) -> particle number, -1 where empty.
+    const std::size_t grid_size = std::size_t(n[0]) * std::size_t(nj) * std::size_t(n[2]);
+    std::vector<long> grid(grid_size, -1);
+    auto              grid_index = [&](long i, long j, long k) {
+      return (std::size_t(i) * nj + std::size_t(j - j_lo)) * n[2] + std::size_t(k);
+    };
+    auto coordinate = [&](long i, long j, long k) {
+      Tensor<1, dim> p;
+      p[0] = x_lo + (i + 0.5) * spacing[0];
+      p[1] = (j + 0.5) * spacing[1];
+      if constexpr (dim == 3)
+        p[2] = (k + 0.5) * spacing[2];
+      (void)k;
+      return p;
+    };
+    auto in_regions = [&](const Tensor<1, dim> &p) {
+      if (!hybrid)
+        return true;
+      const double tol = 1e-9 * dx;
+      for (const auto &b : regions)
+        if (p[0] >= b[0] - tol && p[0] <= b[1] + tol && p[1] >= b[2] - tol && p[1] <= b[3] + tol)
+          return true;
+      return false;
+    };
+
+    X.clear();
+    kinds.clear();
+    is_prescribed.clear();
+    is_wall.clear();
+    const auto &vp = geometry.velocity_patch;
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = j_lo; j < j_hi; ++j)
+        for (long k = 0; k < n[2]; ++k)
+          {
+            const Tensor<1, dim> p    = coordinate(i, j, k);
+            const bool           wall = (j < 0 || j >= n[1]);
+            if (wall)
+              {
+                if (!geometry.in_clamp_region(p[0]))
+                  continue;
+              }
+            else if (!geometry.inside(p[0], p[1]) || !in_regions(p))
+              continue;
+            grid[grid_index(i, j, k)] = long(X.size());
+            X.push_back(p);
+            kinds.push_back(static_cast<unsigned char>(wall ? Kind::fixed : Kind::free));
+            is_wall.push_back(wall);
+            bool presc = false;
+            if (vp.enabled && !wall)
+              {
+                double along = 0., dist = 0.;
+                switch (vp.edge)
+                  {
+                    case Notch::Face::bottom:
+                      along = p[0], dist = p[1];
+                      break;
+                    case Notch::Face::top:
+                      along = p[0], dist = H - p[1];
+                      break;
+                    case Notch::Face::left:
+                      along = p[1], dist = p[0] - x_lo;
+                      break;
+                    case Notch::Face::right:
+                      along = p[1], dist = x_hi - p[0];
+                      break;
+                  }
+                const double tol = 1e-9 * dx;
+                const unsigned int dn =
+                  (vp.edge == Notch::Face::bottom || vp.edge == Notch::Face::top) ? 1 : 0;
+                presc = dist < spacing[dn] && along >= vp.from - tol && along <= vp.to + tol;
+              }
+            is_prescribed.push_back(presc);
+          }
+    const std::size_t N = X.size();
+    HYBEAM_CHECK_INPUT(N > 0, "sph: no particle inside the body", hybrid ? " and the SPH windows" : "",
+                       " with sph/particle spacing = ", dx, " m.");
+
+    x = X;
+    v.assign(N, Tensor<1, dim>());
+    f_total.assign(N, Tensor<1, dim>());
+    xsph_dv.assign(N, Tensor<1, dim>());
+    m.assign(N, mass);
+    rho.assign(N, rho0);
+    rho_next.assign(N, rho0);
+    c.assign(N, c_ref);
+    states.assign(N, material.initial_state());
+    Pst.assign(N, Tensor<2, dim>());
+    damage.assign(N, 0.);
+    psize.assign(N, 1.);
+    hg_scale.assign(N, 1.);
+    Fdef.assign(N, Tensor<2, dim>(dealii::unit_symmetric_tensor<dim>()));
+    R.assign(N, SymmetricTensor<2, dim>());
+    broken_count.assign(N, 0);
+
+    // Spring network: the immediate lattice neighbours (offsets in
+    // {-1, 0, 1}^dim), not across a notch (the segment must stay in the
+    // body), never between two wall particles.
+    pair_i.clear();
+    pair_j.clear();
+    if (params.neighbours == Neighbours::pseudo_spring)
+      {
+        auto line_of_sight = [&](const Tensor<1, dim> &a, const Tensor<1, dim> &b) {
+          for (const double t : {0.25, 0.5, 0.75})
+            {
+              const Tensor<1, dim> q = a + t * (b - a);
+              if (!geometry.inside(q[0], q[1]))
+                return false;
+            }
+          return true;
+        };
+        for (long i = 0; i < n[0]; ++i)
+          for (long j = j_lo; j < j_hi; ++j)
+            for (long k = 0; k < n[2]; ++k)
+              {
+                const long p = grid[grid_index(i, j, k)];
+                if (p < 0)
+                  continue;
+                for (long di = -1; di <= 1; ++di)
+                  for (long dj = -1; dj <= 1; ++dj)
+                    for (long dk = (dim == 3 ? -1 : 0); dk <= (dim == 3 ? 1 : 0); ++dk)
+                      {
+                        const long ii = i + di, jj = j + dj, kk = k + dk;
+                        if (ii < 0 || ii >= n[0] || jj < j_lo || jj >= j_hi || kk < 0 || kk >= n[2])
+                          continue;
+                        const long q = grid[grid_index(ii, jj, kk)];
+                        if (q <= p)
+                          continue;
+                        if (is_wall[p] && is_wall[q])
+                          continue;
+                        if (!is_wall[p] && !is_wall[q] && !line_of_sight(X[p], X[q]))
+                          continue;
+                        pair_i.push_back(std::uint32_t(p));
+                        pair_j.push_back(std::uint32_t(q));
+                      }
+              }
+        // Sort by (i, j): the pair loops then stream through the particles.
+        std::vector<std::size_t> order(pair_i.size());
+        std::iota(order.begin(), order.end(), 0);
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+          return pair_i[a] != pair_i[b] ? pair_i[a] < pair_i[b] : pair_j[a] < pair_j[b];
+        });
+        std::vector<std::uint32_t> pi(order.size()), pj(order.size());
+        for (std::size_t k = 0; k < order.size(); ++k)
+          pi[k] = pair_i[order[k]], pj[k] = pair_j[order[k]];
+        pair_i.swap(pi);
+        pair_j.swap(pj);
+        init_pair_arrays();
+        build_incidence();
+      }
+
+    // Domain bounds for the fault check.
+    double margin = params.domain_margin;
+    if (margin <= 0.)
+      margin = std::max({ext[0], H, dim == 3 ? B : 0.});
+    bounds[0] = x_lo - margin, bounds[1] = x_hi + margin;
+    bounds[2] = -walls * spacing[1] - margin, bounds[3] = H + walls * spacing[1] + margin;
+    bounds[4] = -margin, bounds[5] = B + margin;
+
+    contact_k = params.contact_stiffness * mass * c_ref * c_ref / (dx * dx);
+    // Hourglass projection limit: 0.1 r, and at most the strain at which the
+    // hourglass stiffness c_hg E reaches the initial yield stress (so the
+    // hourglass resistance of a pair never exceeds the strength).
+    hg_limit  = 0.1;
+    eps_yield = std::numeric_limits<double>::infinity();
+    {
+      const double sy = material.yield_stress(material.initial_state());
+      if (std::isfinite(sy) && sy > 0.)
+        {
+          eps_yield = sy / material.youngs_modulus();
+          if (params.hourglass_control > 0.)
+            hg_limit = std::min(hg_limit, sy / (params.hourglass_control * material.youngs_modulus()));
+        }
+    }
+
+    broken.clear();
+    first_break       = -1.;
+    current_time      = 0.;
+    viscous_work      = 0.;
+    hourglass_work_total = 0.;
+    eroded_energy     = 0.;
+    eroded_plastic    = 0.;
+    n_lost            = 0;
+    external_work     = 0.;
+    contact_potential = 0.;
+    n_rebuilds        = 0;
+    forces_computed   = false;
+    fault_message.clear();
+    rebuild_neighbour_lists();
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::set_initial_velocity(
+    const std::function<Tensor<1, 3>(const Point<3> &)> &field)
+  {
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::free)
+        {
+          Point<3> p;
+          for (unsigned int d = 0; d < dim; ++d)
+            p[d] = X[i][d];
+          const Tensor<1, 3> u = field(p);
+          for (unsigned int d = 0; d < dim; ++d)
+            v[i][d] = u[d];
+        }
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::build_incidence()
+  {
+    const std::size_t N = n_particles(), P = pair_i.size();
+    inc_offset.assign(N + 1, 0);
+    for (std::size_t k = 0; k < P; ++k)
+      ++inc_offset[pair_i[k] + 1], ++inc_offset[pair_j[k] + 1];
+    for (std::size_t i = 0; i < N; ++i)
+      inc_offset[i + 1] += inc_offset[i];
+    inc_entry.resize(inc_offset[N]);
+    std::vector<std::uint32_t> fill(inc_offset.begin(), inc_offset.end() - 1);
+    pair_slot_i.resize(P);
+    pair_slot_j.resize(P);
+    for (std::size_t k = 0; k < P; ++k)
+      {
+        pair_slot_i[k]               = fill[pair_i[k]];
+        inc_entry[fill[pair_i[k]]++] = std::uint32_t(k);
+        pair_slot_j[k]               = fill[pair_j[k]];
+        inc_entry[fill[pair_j[k]]++] = std::uint32_t(k) | second_bit;
+      }
+    inc_w.assign(inc_entry.size(), Tensor<1, dim>());
+    inc_t.assign(inc_entry.size(), Tensor<1, dim>());
+    is_face.assign(N, 0);
+    all_reference_dirty = true;
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::init_pair_arrays()
+  {
+    const std::size_t P = pair_i.size();
+    pair_f.assign(P, 1.);
+    pair_damage.assign(P, 0.);
+    pair_F.assign(P, 0.);
+    pair_W.assign(P, 0.);
+    pair_F0.resize(P);
+    pair_W0.resize(P);
+    pair_force.assign(P, Tensor<1, dim>());
+    pair_changed.assign(P, 0);
+    pair_rbreak.assign(P, std::numeric_limits<double>::infinity());
+    pair_X0.resize(P);
+    pair_hg.resize(P);
+    // Hourglass stiffness of a pair: c_hg E A_i A_j W0 / (r0^2 ks), A = ks m/rho0
+    // (an area in 2D): about c_hg E breadth per pair in 2D, c_hg E dx in 3D.
+    const double c_hg = params.hourglass_control * material.youngs_modulus() / (rho0 * rho0);
+    for (std::size_t k = 0; k < P; ++k)
+      {
+        double w;
+        pair_X0[k] = X[pair_j[k]] - X[pair_i[k]];
+        pair_F0[k] = kernel.evaluate(pair_X0[k].norm(), w);
+        pair_W0[k] = w;
+        pair_hg[k] = c_hg * ks * m[pair_i[k]] * m[pair_j[k]] * w / pair_X0[k].norm_square();
+      }
+  }
+
+  template <int dim>
+  bool
+  SPHSolver<dim>::reference_dirty(const std::size_t i) const
+  {
+    if (all_reference_dirty)
+      return true;
+    for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
+      if (pair_changed[inc_entry[en] & index_mask])
+        return true;
+    return false;
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::update_reference_weights(const std::size_t i)
+  {
+    const std::uint32_t e0 = inc_offset[i], e1 = inc_offset[i + 1];
+    Tensor<2, dim>      B0;
+    Tensor<1, dim>      moment0; // zero for a symmetric (interior) neighbourhood
+    unsigned int        n_active = 0;
+    for (std::uint32_t en = e0; en < e1; ++en)
+      {
+        const std::uint32_t k = inc_entry[en] & index_mask;
+        const double        f = pair_f[k];
+        if (f == 0. || pair_F0[k] == 0.)
+          continue;
+        const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+        const Tensor<1, dim> Xij = X[i] - X[j];
+        const Tensor<1, dim> g0  = pair_F0[k] * Xij;
+        const double         fV0 = f * ks * m[j] / rho0;
+        for (unsigned int a = 0; a < dim; ++a)
+          for (unsigned int c2 = 0; c2 < dim; ++c2)
+            B0[a][c2] -= fV0 * g0[a] * Xij[c2];
+        moment0 += fV0 * g0;
+        ++n_active;
+      }
+    // Face particle: a one-sided neighbourhood (|sum V0 grad W0| h above 0.02;
+    // about 0.3 on a lattice face, 0 inside).
+    if (params.gradient_correction == GradientCorrection::quadratic_surface &&
+        moment0.norm() * h > 0.02 && n_active >= QuadraticFit<dim>::n_basis)
+      {
+        QuadraticFit<dim> fit;
+        for (std::uint32_t en = e0; en < e1; ++en)
+          {
+            const std::uint32_t k = inc_entry[en] & index_mask;
+            if (pair_f[k] == 0. || pair_W0[k] == 0.)
+              continue;
+            const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+            fit.add(X[j] - X[i], pair_f[k] * pair_W0[k] * ks * m[j] / rho0, h);
+          }
+        if (fit.factorize())
+          {
+            for (std::uint32_t en = e0; en < e1; ++en)
+              {
+                const std::uint32_t k = inc_entry[en] & index_mask;
+                const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                inc_t[en] = (pair_f[k] == 0. || pair_W0[k] == 0.) ?
+                              Tensor<1, dim>() :
+                              fit.weight(X[j] - X[i], pair_f[k] * pair_W0[k] * ks * m[j] / rho0, h);
+              }
+            is_face[i] = 1;
+            return;
+          }
+      }
+    is_face[i]             = 0;
+    const Tensor<2, dim> C0 = correction_matrix(B0, params.correction_threshold);
+    for (std::uint32_t en = e0; en < e1; ++en)
+      {
+        const std::uint32_t k = inc_entry[en] & index_mask;
+        const double        f = pair_f[k];
+        if (f == 0. || pair_F0[k] == 0.)
+          {
+            inc_t[en] = Tensor<1, dim>();
+            continue;
+          }
+        const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+        inc_t[en]             = (f * ks * m[j] / rho0 * pair_F0[k]) * (C0 * (X[i] - X[j]));
+      }
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::set_kind(const std::size_t i, const Kind k)
+  {
+    AssertIndexRange(i, n_particles());
+    kinds[i] = static_cast<unsigned char>(k);
+    if (k == Kind::fixed)
+      v[i] = Tensor<1, dim>();
+    if (k != Kind::free)
+      is_prescribed[i] = 0;
+    x_at_build.clear(); // the lists exclude fixed-fixed and slave-slave pairs: rebuild
+    all_reference_dirty = true;
+  }
+
+  // =================================================================
+  // Neighbour lists: full-support pairs, contact candidates
+  // =================================================================
+
+  template <int dim>
+  bool
+  SPHSolver<dim>::needs_rebuild() const
+  {
+    if (x_at_build.size() != x.size())
+      return true;
+    const double      lim = 0.25 * std::pow(params.neighbour_skin * params.dx, 2);
+    const std::size_t nb  = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    std::vector<unsigned char> flag(nb, 0);
+    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        if ((x[i] - x_at_build[i]).norm_square() > lim)
+          {
+            flag[kb] = 1;
+            return;
+          }
+    });
+    return std::any_of(flag.begin(), flag.end(), [](unsigned char f) { return f != 0; });
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::rebuild_neighbour_lists()
+  {
+    const std::size_t N    = n_particles();
+    const bool        full = params.neighbours == Neighbours::full_support;
+    const double      skin = params.neighbour_skin * params.dx;
+    const double      Rc   = (full ? kernel.support() : contact_distance) + skin;
+    const double      R2   = Rc * Rc;
+
+    // Cell list of the current positions (counting sort, stable).
+    Tensor<1, dim> lo = x[0], hi = x[0];
+    for (const auto &p : x)
+      for (unsigned int d = 0; d < dim; ++d)
+        lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
+    std::array<long, 3> nc = {{1, 1, 1}};
+    for (unsigned int d = 0; d < dim; ++d)
+      nc[d] = std::max(1L, std::min(long(1) << 20, long((hi[d] - lo[d]) / Rc) + 1));
+    const std::size_t n_cells = std::size_t(nc[0]) * nc[1] * nc[2];
+    std::vector<std::uint32_t> cell_of(N), cell_start(n_cells + 1, 0), cell_items(N);
+    auto cell_coord = [&](const Tensor<1, dim> &p, unsigned int d) {
+      return std::min(nc[d] - 1, std::max(0L, long((p[d] - lo[d]) / Rc)));
+    };
+    for (std::size_t i = 0; i < N; ++i)
+      {
+        std::size_t cidx = 0;
+        for (unsigned int d = 0; d < dim; ++d)
+          cidx = cidx * nc[d] + cell_coord(x[i], d);
+        cell_of[i] = std::uint32_t(cidx);
+        ++cell_start[cidx + 1];
+      }
+    for (std::size_t k = 0; k < n_cells; ++k)
+      cell_start[k + 1] += cell_start[k];
+    {
+      std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+      for (std::size_t i = 0; i < N; ++i)
+        cell_items[fill[cell_of[i]]++] = std::uint32_t(i);
+    }
+
+    auto wanted = [&](std::size_t i, std::size_t j) -> bool {
+      const Kind ki = kind(i), kj = kind(j);
+      if (ki != Kind::free && kj != Kind::free && !(full && ki == Kind::slave && kj == Kind::slave))
+        return false; // fixed-fixed, fixed-slave (and slave-slave contact) never act
+      if ((x[i] - x[j]).norm_square() >= R2)
+        return false;
+      if (full)
+        {
+          // Not across a notch: the reference segment must stay in the body
+          // (wall particles are outside the body; skip the test for them).
+          if (ki == Kind::fixed || kj == Kind::fixed)
+            return true;
+          for (const double t : {0.25, 0.5, 0.75})
+            {
+              const Tensor<1, dim> q = X[i] + t * (X[j] - X[i]);
+              if (!geometry.inside(q[0], q[1]))
+                return false;
+            }
+          return true;
+        }
+      // Contact candidates: not a spring partner (broken springs are handled
+      // in the spring loop).
+      for (std::uint32_t e = inc_offset[i]; e < inc_offset[i + 1]; ++e)
+        {
+          const std::uint32_t k     = inc_entry[e] & index_mask;
+          const std::uint32_t other = (inc_entry[e] & second_bit) ? pair_i[k] : pair_j[k];
+          if (other == j)
+            return false;
+        }
+      return true;
+    };
+
+    // Two passes over the particles (count, fill): deterministic order.
+    std::vector<std::uint32_t> count(N + 1, 0);
+    auto                       scan = [&](std::size_t i, auto &&emit) {
+      std::array<long, 3> ci = {{0, 0, 0}};
+      for (unsigned int d = 0; d < dim; ++d)
+        ci[d] = cell_coord(x[i], d);
+      for (long a = std::max(0L, ci[0] - 1); a <= std::min(nc[0] - 1, ci[0] + 1); ++a)
+        for (long b = std::max(0L, ci[1] - 1); b <= std::min(nc[1] - 1, ci[1] + 1); ++b)
+          for (long cc = (dim == 3 ? std::max(0L, ci[2] - 1) : 0);
+               cc <= (dim == 3 ? std::min(nc[2] - 1, ci[2] + 1) : 0);
+               ++cc)
+            {
+              const std::size_t cidx = dim == 3 ? (std::size_t(a) * nc[1] + b) * nc[2] + cc :
+                                                  std::size_t(a) * nc[1] + b;
+              for (std::uint32_t s = cell_start[cidx]; s < cell_start[cidx + 1]; ++s)
+                {
+                  const std::uint32_t j = cell_items[s];
+                  if (j > i && wanted(i, j))
+                    emit(j);
+                }
+            }
+    };
+    pool->parallel_for(N, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        {
+          std::uint32_t cnt = 0;
+          scan(i, [&](std::uint32_t) { ++cnt; });
+          count[i + 1] = cnt;
+        }
+    });
+    for (std::size_t i = 0; i < N; ++i)
+      count[i + 1] += count[i];
+    std::vector<std::uint32_t> li(count[N]), lj(count[N]);
+    pool->parallel_for(N, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        {
+          std::uint32_t pos = count[i];
+          scan(i, [&](std::uint32_t j) {
+            li[pos] = std::uint32_t(i);
+            lj[pos] = j;
+            ++pos;
+          });
+          std::sort(lj.begin() + count[i], lj.begin() + count[i + 1]);
+        }
+    });
+
+    if (full)
+      {
+        pair_i.swap(li);
+        pair_j.swap(lj);
+        const std::size_t P = pair_i.size();
+        init_pair_arrays();
+        // Spring factors of the new list from the current particle damage.
+        for (std::size_t k = 0; k < P; ++k)
+          {
+            const double Di = states[pair_i[k]].damage, Dj = states[pair_j[k]].damage;
+            const double D  = params.spring_damage == SpringDamage::mean ? 0.5 * (Di + Dj) : std::max(Di, Dj);
+            pair_damage[k]  = D;
+            pair_f[k]       = spring_factor_law(D, 1.);
+          }
+        build_incidence();
+        cand_i.clear();
+        cand_j.clear();
+      }
+    else
+      {
+        cand_i.swap(li);
+        cand_j.swap(lj);
+      }
+    cand_force.assign(cand_i.size(), Tensor<1, dim>());
+    cand_offset.assign(N + 1, 0);
+    for (std::size_t k = 0; k < cand_i.size(); ++k)
+      ++cand_offset[cand_i[k] + 1], ++cand_offset[cand_j[k] + 1];
+    for (std::size_t i = 0; i < N; ++i)
+      cand_offset[i + 1] += cand_offset[i];
+    cand_entry.resize(cand_offset[N]);
+    {
+      std::vector<std::uint32_t> fill(cand_offset.begin(), cand_offset.end() - 1);
+      for (std::size_t k = 0; k < cand_i.size(); ++k)
+        {
+          cand_entry[fill[cand_i[k]]++] = std::uint32_t(k);
+          cand_entry[fill[cand_j[k]]++] = std::uint32_t(k) | second_bit;
+        }
+    }
+    x_at_build = x;
+    ++n_rebuilds;
+  }
+
+  // =================================================================
+  // Time stepping
+  // =================================================================
+
+  template <int dim>
+  void
+  SPHSolver<dim>::kick(const double half_dt, const double time)
+  {
+    const auto &vp = geometry.velocity_patch;
+    double      s  = vp.rise_time > 0 ? std::min(1., time / vp.rise_time) : 1.;
+    if (time > vp.duration)
+      s = 0.;
+    Tensor<1, dim> v_patch;
+    for (unsigned int d = 0; d < dim; ++d)
+      v_patch[d] = s * vp.velocity[d];
+
+    const std::size_t   nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    std::vector<double> dke(nb, 0.);
+    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      double acc = 0.;
+      for (std::size_t i = b; i < e; ++i)
+        switch (kind(i))
+          {
+            case Kind::free:
+              if (is_prescribed[i])
+                {
+                  acc += 0.5 * m[i] * (v_patch.norm_square() - v[i].norm_square());
+                  v[i] = v_patch;
+                }
+              else
+                v[i] += (half_dt / m[i]) * f_total[i];
+              break;
+            case Kind::fixed:
+              v[i] = Tensor<1, dim>();
+              break;
+            case Kind::slave:
+              break;
+          }
+      dke[kb] = acc;
+    });
+    for (const double d : dke)
+      external_work += d;
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::drift(const double dt)
+  {
+    const bool xsph = params.xsph && forces_computed;
+    if (xsph)
+      {
+        // v_hat_i = v_i + eps sum_j f_ij (m_j / rho_bar) (v_j - v_i) W_ij, with
+        // W_ij from the last compute_forces (the positions have not changed).
+        const double eps = params.xsph_epsilon;
+        pool->parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
+          for (std::size_t i = b; i < e; ++i)
+            {
+              Tensor<1, dim> dv;
+              if (kind(i) == Kind::free && !is_prescribed[i])
+                for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
+                  {
+                    const std::uint32_t k = inc_entry[en] & index_mask;
+                    const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                    if (pair_f[k] == 0. || pair_W[k] == 0.)
+                      continue;
+                    dv += (pair_f[k] * ks * m[j] * pair_W[k] * 2. / (rho[i] + rho[j])) * (v[j] - v[i]);
+                  }
+              xsph_dv[i] = eps * dv;
+            }
+        });
+      }
+    pool->parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        if (kind(i) == Kind::free)
+          x[i] += dt * (xsph ? v[i] + xsph_dv[i] : v[i]);
+    });
+  }
+
+  template <int dim>
+  double
+  SPHSolver<dim>::spring_factor_law(const double D, const double f_old) const
+  {
+    if (D >= params.critical_damage)
+      return 0.;
+    double f = 1.;
+    const double w = params.softening_window;
+    if (w > 0. && D > params.critical_damage - w)
+      f = (params.critical_damage - D) / w;
+    return std::min(f, f_old);
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::compute_forces(const double dt, Striker *striker)
+  {
+    fault_message.clear();
+    current_time += dt;
+    if (needs_rebuild())
+      rebuild_neighbour_lists();
+
+    const std::size_t N       = n_particles();
+    const std::size_t P       = pair_i.size();
+    const std::size_t nb      = sph::ThreadPool::n_blocks(N, block_size);
+    const std::size_t npb     = sph::ThreadPool::n_blocks(P, block_size);
+    const bool        pstress = material.stress_state() == StressState::plane_stress;
+    const auto        correction = params.gradient_correction;
+    const double      thr     = params.correction_threshold;
+    const bool        walls_stressed = params.wall_stress;
+    block_fault.assign(std::max(nb, npb), std::string());
+
+    // (1) Kernel values and gradient factors per pair at the current positions.
+    pool->parallel_for(P, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k)
+        {
+          const double r = (x[pair_i[k]] - x[pair_j[k]]).norm();
+          double       w;
+          pair_F[k] = kernel.evaluate(r, w);
+          pair_W[k] = w;
+        }
+    });
+
+    // (2) Per particle: gradient weights w_e of its pairs, velocity
+    // gradient, continuity, material update over dt (free particles, and
+    // wall particles when they carry stress), stress term of the pair
+    // forces, deformation gradient (hourglass control, face stencils).
+    // Kernel sums use the kernel mass ks m (mass per unit breadth in 2D),
+    // so that V = ks m / rho is an area in 2D and sum V W = 1.
+    pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        {
+          if (reference_dirty(i))
+            update_reference_weights(i);
+          const Kind            ki = kind(i);
+          const Tensor<1, dim> &xi = x[i];
+          const Tensor<1, dim> &vi = v[i];
+          const std::uint32_t   e0 = inc_offset[i], e1 = inc_offset[i + 1];
+
+          // Deformation gradient from the reference (TL) weights t_e.
+          Tensor<2, dim> Fd;
+          for (std::uint32_t en = e0; en < e1; ++en)
+            {
+              const std::uint32_t k = inc_entry[en] & index_mask;
+              const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+              const Tensor<1, dim> xji = x[j] - xi;
+              const Tensor<1, dim> &t  = inc_t[en];
+              for (unsigned int a = 0; a < dim; ++a)
+                for (unsigned int c2 = 0; c2 < dim; ++c2)
+                  Fd[a][c2] += xji[a] * t[c2];
+            }
+          Fdef[i] = Fd;
+
+          // Face particles: pushed-forward quadratic weights w = F^-T t_e
+          // (L = dF/dt F^-1, exact for quadratic fields such as bending;
+          // weights fitted at the current positions instead make the
+          // one-sided stencil unstable under stress). Elsewhere: the
+          // updated-Lagrangian corrected kernel gradient.
+          // Only while F is moderate (0.5 < J < 2, stretch ratio below 3): near
+          // a crack tip or in heavy plastic flow the reference stencil no
+          // longer describes the neighbourhood, and the updated-Lagrangian
+          // weights take over.
+          bool           pushed = false;
+          Tensor<2, dim> FinvT;
+          if (is_face[i])
+            {
+              const double J = dealii::determinant(Fd);
+              if (J > 0.5 && J < 2.)
+                {
+                  const Tensor<2, dim> Fi = dealii::invert(Fd);
+                  // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
+                  if (Fd.norm() * Fi.norm() < 3. * dim)
+                    {
+                      FinvT  = dealii::transpose(Fi);
+                      pushed = true;
+                    }
+                }
+            }
+          Tensor<2, dim> C;
+          if (!pushed)
+            {
+              if (correction == GradientCorrection::none)
+                C = dealii::unit_symmetric_tensor<dim>();
+              else
+                {
+                  Tensor<2, dim> Bm;
+                  for (std::uint32_t en = e0; en < e1; ++en)
+                    {
+                      const std::uint32_t k = inc_entry[en] & index_mask;
+                      const double        f = pair_f[k], F = pair_F[k];
+                      if (f == 0. || F == 0.)
+                        continue;
+                      const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                      const Tensor<1, dim> xij = xi - x[j];
+                      const double         s   = f * ks * m[j] / rho[j] * F;
+                      for (unsigned int a = 0; a < dim; ++a)
+                        for (unsigned int c2 = 0; c2 < dim; ++c2)
+                          Bm[a][c2] -= s * xij[a] * xij[c2];
+                    }
+                  C = correction_matrix(Bm, thr);
+                }
+            }
+
+          Tensor<2, dim> L;
+          double         drho = 0.;
+          for (std::uint32_t en = e0; en < e1; ++en)
+            {
+              const std::uint32_t k = inc_entry[en] & index_mask;
+              const double        f = pair_f[k];
+              const double        F = pair_F[k];
+              Tensor<1, dim>      w;
+              if (f != 0.)
+                {
+                  const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                  if (pushed)
+                    w = FinvT * inc_t[en];
+                  else if (F != 0.)
+                    w = (f * ks * m[j] / rho[j] * F) * (C * (xi - x[j]));
+                  const Tensor<1, dim> vji = v[j] - vi;
+                  for (unsigned int a = 0; a < dim; ++a)
+                    for (unsigned int c2 = 0; c2 < dim; ++c2)
+                      L[a][c2] += vji[a] * w[c2];
+                  drho -= rho[j] * (vji * w);
+                }
+              inc_w[en] = w;
+            }
+
+          if (ki == Kind::free || (walls_stressed && ki == Kind::fixed))
+            {
+              rho_next[i] = rho[i] + dt * drho;
+              if (!(rho_next[i] > 0.) || !std::isfinite(rho_next[i]))
+                {
+                  if (block_fault[kb].empty())
+                    block_fault[kb] = internal::concat("sph: particle ", i, " at ", point_text(xi),
+                                                       " (reference position ", point_text(X[i]),
+                                                       ") has density ", rho_next[i],
+                                                       " kg/m^3 at t = ", current_time, " s.");
+                  rho_next[i] = rho[i];
+                }
+              Tensor<2, 3> L3;
+              for (unsigned int a = 0; a < dim; ++a)
+                for (unsigned int c2 = 0; c2 < dim; ++c2)
+                  L3[a][c2] = L[a][c2];
+              try
+                {
+                  material.update(L3, dt, rho_next[i] / rho0, states[i]);
+                }
+              catch (const std::exception &ex)
+                {
+                  if (block_fault[kb].empty())
+                    block_fault[kb] = internal::concat("sph: material update failed at particle ", i,
+                                                       " at ", point_text(xi), ": ", ex.what());
+                }
+            }
+          else
+            rho_next[i] = rho[i];
+
+          const MaterialPointState &st     = states[i];
+          const double              lambda = pstress ? st.thickness_stretch : 1.;
+          Tensor<2, dim>            sh;
+          for (unsigned int a = 0; a < dim; ++a)
+            for (unsigned int c2 = 0; c2 < dim; ++c2)
+              sh[a][c2] = lambda * (st.S[a][c2] - (a == c2 ? st.p : 0.));
+          // V_i sigma_hat_i / ks: the pair force on i is Pst_i w_ij - Pst_j w_ji.
+          Pst[i]    = (m[i] / rho_next[i]) * sh;
+          damage[i] = st.damage;
+          // Hourglass control acts on particles whose springs are all intact:
+          // once a spring broke, the particle's reference stencil changed and
+          // the hourglass error would jump (and release work it never stored).
+          hg_scale[i] = broken_count[i] == 0 ? 1. : 0.;
+          // Contact size: shrinks with compression, never grows beyond dx.
+          psize[i] = std::min(1., dim == 2 ? std::sqrt(rho0 / rho_next[i]) : std::cbrt(rho0 / rho_next[i]));
+          if (params.artificial_stress)
+            R[i] = (1. / (rho_next[i] * rho_next[i])) *
+                   artificial_stress(sh, params.artificial_stress_epsilon);
+          if (ki != Kind::slave || !pstress)
+            {
+              const double rr3 = rho_next[i] / (rho0 * lambda);
+              c[i]             = c_ref * material.sound_speed(rr3) / c_ratio_ref;
+            }
+        }
+    });
+    rho.swap(rho_next);
+    all_reference_dirty = false;
+
+    // (3) Per pair: spring damage and factor, pair force on pair_i (pair_j
+    // gets minus), power of the numerical terms, contact of broken springs.
+    const bool   pseudo = params.neighbours == Neighbours::pseudo_spring;
+    const bool   as_on  = params.artificial_stress;
+    const bool   use_max = params.spring_damage == SpringDamage::max;
+    const double as_n   = params.artificial_stress_exponent;
+    const double alpha = params.alpha, beta = params.beta, h2 = 0.01 * h * h;
+    const double dc = contact_distance, kc = contact_k;
+    std::vector<double>        visc(npb, 0.), cpot(npb, 0.), hgw(npb, 0.);
+    std::vector<std::uint32_t> n_new(npb, 0);
+    pool->for_blocks(P, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      // Local pointers: the stores below cannot alias the member vectors.
+      const std::uint32_t *const        pi   = pair_i.data();
+      const std::uint32_t *const        pj   = pair_j.data();
+      const unsigned char *const        kd   = kinds.data();
+      const double *const               Dp   = damage.data();
+      double *const                     pf   = pair_f.data();
+      double *const                     pdam = pair_damage.data();
+      unsigned char *const              pch  = pair_changed.data();
+      const double *const               pF   = pair_F.data();
+      const double *const               phg  = pair_hg.data();
+      const Tensor<1, dim> *const       xp   = x.data();
+      const Tensor<1, dim> *const       vp   = v.data();
+      const Tensor<1, dim> *const       X0p  = pair_X0.data();
+      const Tensor<2, dim> *const       Pp   = Pst.data();
+      const Tensor<2, dim> *const       Fp   = Fdef.data();
+      const Tensor<1, dim> *const       wp   = inc_w.data();
+      const std::uint32_t *const        si   = pair_slot_i.data();
+      const std::uint32_t *const        sj   = pair_slot_j.data();
+      const double *const               cp   = c.data();
+      const double *const               rp   = rho.data();
+      const double *const               mp   = m.data();
+      Tensor<1, dim> *const             fout = pair_force.data();
+      double *const                     rbreak = pair_rbreak.data();
+      const double *const               hgs  = hg_scale.data();
+      const double *const               sz   = psize.data();
+      const unsigned char               free_kind = static_cast<unsigned char>(Kind::free);
+      const unsigned char               fixed_kind = static_cast<unsigned char>(Kind::fixed);
+
+      double        pv = 0., pc = 0., ph = 0.;
+      std::uint32_t nn = 0;
+      for (std::size_t k = b; k < e; ++k)
+        {
+          const std::uint32_t i = pi[k], j = pj[k];
+          const unsigned char ki = kd[i], kj = kd[j];
+          Tensor<1, dim>      fo;
+          if (ki != free_kind && kj != free_kind)
+            {
+              fout[k]  = fo;
+              pch[k]   = 0;
+              continue;
+            }
+          // Spring damage from the particle damage (a wall particle's own
+          // damage does not count); f non-increasing.
+          // A particle that failed completely (D >= 1) cannot hold a spring,
+          // whatever the rule: with the mean rule it would otherwise stay tied
+          // to intact neighbours while the material no longer limits its
+          // deformation.
+          const double Di = Dp[i], Dj = Dp[j];
+          double       D  = ki == fixed_kind ? Dj :
+                           kj == fixed_kind ? Di :
+                           use_max          ? std::max(Di, Dj) :
+                                              0.5 * (Di + Dj);
+          if ((ki != fixed_kind && Di >= 1.) || (kj != fixed_kind && Dj >= 1.))
+            D = std::max(D, params.critical_damage);
+          const double f_old = pf[k];
+          double       f     = f_old;
+          if (pseudo)
+            {
+              pdam[k] = std::max(pdam[k], D);
+              if (f_old > 0.)
+                {
+                  f = spring_factor_law(pdam[k], f_old);
+                  nn += (f == 0.);
+                }
+            }
+          else
+            {
+              pdam[k] = D;
+              f       = spring_factor_law(D, 1.);
+            }
+          pch[k] = f != f_old;
+          pf[k]  = f;
+
+          const Tensor<1, dim> xij = xp[i] - xp[j];
+          const Tensor<1, dim> vij = vp[i] - vp[j];
+          const double         r2  = xij.norm_square();
+          if (f > 0.)
+            {
+              const double   F = pF[k];
+              Tensor<1, dim> fa; // numerical (artificial) part
+              if (F != 0.)
+                {
+                  fo = Pp[i] * wp[si[k]] - Pp[j] * wp[sj[k]];
+                  const double vx = vij * xij;
+                  if (vx < 0. || as_on)
+                    {
+                      const double         mm = ks * mp[i] * mp[j];
+                      const Tensor<1, dim> g  = F * xij;
+                      if (as_on)
+                        {
+                          const double phi = std::pow(pair_W[k] / w_dx, as_n);
+                          fa += (f * mm * phi) * ((R[i] + R[j]) * g);
+                        }
+                      if (vx < 0.)
+                        {
+                          const double mu   = h * vx / (r2 + h2);
+                          const double cbar = 0.5 * (cp[i] + cp[j]);
+                          const double rbar = 0.5 * (rp[i] + rp[j]);
+                          const double Pi   = (-alpha * cbar * mu + beta * mu * mu) / rbar;
+                          fa -= (f * mm * Pi) * g;
+                        }
+                    }
+                }
+              if (phg[k] != 0. && r2 > 0.)
+                {
+                  // Hourglass control: gamma = F_bar X_ji - x_ji, its projection
+                  // on the pair delta = gamma . x_ji / r (limited to 0.1 r),
+                  // force k delta along x_ij on i.
+                  const Tensor<1, dim> gamma = (0.5 * (Fp[i] + Fp[j])) * X0p[k] + xij;
+                  const double gx = std::clamp(gamma * xij, -hg_limit * r2, hg_limit * r2);
+                  const double         sD = std::min(hgs[i], hgs[j]);
+                  const Tensor<1, dim> fh = (-f * sD * phg[k] * gx / r2) * xij;
+                  fa += fh;
+                  ph -= fh * vij;
+                }
+              fo += fa;
+              pv -= fa * vij;
+            }
+          else
+            {
+              // Broken spring: compression-only contact at the current size of
+              // the two particles, never farther than where the spring broke
+              // (a spring that breaks in a compressed zone must not fire its
+              // particles apart).
+              if (pch[k])
+                rbreak[k] = std::sqrt(r2);
+              const double d = std::min(0.5 * dc * (sz[i] + sz[j]), rbreak[k]);
+              if (r2 < d * d)
+                {
+                  const double r  = std::sqrt(r2);
+                  const double dl = d - r;
+                  if (r > 0.)
+                    fo = (kc * dl / r) * xij;
+                  pc += 0.5 * kc * dl * dl;
+                }
+            }
+          fout[k] = fo;
+        }
+      visc[kb]  = pv;
+      cpot[kb]  = pc;
+      hgw[kb]   = ph;
+      n_new[kb] = nn;
+    });
+
+    // (4) Contact candidates (non-spring pairs within dx): compression-only.
+    const std::size_t   ncb = sph::ThreadPool::n_blocks(cand_i.size(), block_size);
+    std::vector<double> cpot2(ncb, 0.);
+    pool->for_blocks(cand_i.size(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      double pc = 0.;
+      for (std::size_t k = b; k < e; ++k)
+        {
+          const Tensor<1, dim> xij = x[cand_i[k]] - x[cand_j[k]];
+          const double         r2  = xij.norm_square();
+          const double         d   = 0.5 * dc * (psize[cand_i[k]] + psize[cand_j[k]]);
+          Tensor<1, dim>       fo;
+          if (r2 < d * d)
+            {
+              const double r  = std::sqrt(r2);
+              const double dl = d - r;
+              if (r > 0.)
+                fo = (kc * dl / r) * xij;
+              pc += 0.5 * kc * dl * dl;
+            }
+          cand_force[k] = fo;
+        }
+      cpot2[kb] = pc;
+    });
+
+    // (5) Per particle: gather the pair forces, check for faults. A free
+    // particle without intact springs (debris) that leaves the domain
+    // bounds is removed: it becomes fixed at rest, its kinetic and internal
+    // energy go to "eroded". Anything else outside the bounds is a fault.
+    std::vector<std::array<double, 2>> eroded_block(nb, {{0., 0.}});
+    std::vector<std::uint32_t>         n_lost_block(nb, 0);
+    pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        {
+          Tensor<1, dim> fi;
+          bool           intact = false;
+          for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
+            {
+              const std::uint32_t k = inc_entry[en];
+              intact                = intact || pair_f[k & index_mask] > 0.;
+              if (k & second_bit)
+                fi -= pair_force[k & index_mask];
+              else
+                fi += pair_force[k];
+            }
+          for (std::uint32_t en = cand_offset[i]; en < cand_offset[i + 1]; ++en)
+            {
+              const std::uint32_t k = cand_entry[en];
+              if (k & second_bit)
+                fi -= cand_force[k & index_mask];
+              else
+                fi += cand_force[k];
+            }
+          f_total[i] = fi;
+          if (kind(i) != Kind::free || !block_fault[kb].empty())
+            continue;
+          bool out = false;
+          for (unsigned int d = 0; d < dim; ++d)
+            out = out || !(x[i][d] >= bounds[2 * d] && x[i][d] <= bounds[2 * d + 1]);
+          if (out && !intact && finite(x[i]) && finite(v[i]))
+            {
+              eroded_block[kb][0] += 0.5 * m[i] * v[i].norm_square() + m[i] / rho0 * states[i].w_int;
+              eroded_block[kb][1] += m[i] / rho0 * states[i].w_p;
+              ++n_lost_block[kb];
+              kinds[i]   = static_cast<unsigned char>(Kind::fixed);
+              v[i]       = Tensor<1, dim>();
+              f_total[i] = Tensor<1, dim>();
+              continue;
+            }
+          if (!finite(fi) || !finite(v[i]) || out)
+            block_fault[kb] = internal::concat(
+              "sph: particle ", i, " (reference position ", point_text(X[i]), ") ",
+              out ? "left the domain bounds" : "has a non-finite force or velocity",
+              ": position ", point_text(x[i]), ", velocity ", point_text(v[i]), ", force ",
+              point_text(fi), " at t = ", current_time, " s.");
+        }
+    });
+    for (std::size_t kb = 0; kb < nb; ++kb)
+      if (n_lost_block[kb] > 0)
+        {
+          eroded_energy += eroded_block[kb][0];
+          eroded_plastic += eroded_block[kb][1];
+          n_lost += n_lost_block[kb];
+          x_at_build.clear(); // the lists skip fixed-fixed pairs: rebuild next step
+        }
+
+    // (6) Striker contact (free particles; serial, in particle order: the
+    // striker accumulates its reaction). A particle is a disc (sphere) of
+    // radius dx/2: the penalty acts on its point nearest to the striker, so
+    // the striker touches the body at its face, as it does the FE nodes.
+    if (striker != nullptr && striker->enabled)
+      {
+        const double xs = striker->position[0], ys = striker->position[1], a = striker->half_width;
+        const double rc = 0.5 * contact_distance;
+        for (std::size_t i = 0; i < N; ++i)
+          {
+            if (kind(i) != Kind::free || x[i][1] <= ys - rc || std::abs(x[i][0] - xs) >= a + rc)
+              continue;
+            Tensor<1, 3> p, n;
+            for (unsigned int d = 0; d < dim; ++d)
+              p[d] = x[i][d];
+            if (striker->signed_distance(p, n) >= rc)
+              continue;
+            const Tensor<1, 3> fs = striker->contact_force(p - rc * n, m[i]);
+            for (unsigned int d = 0; d < dim; ++d)
+              f_total[i][d] += fs[d];
+          }
+      }
+
+    // (7) Bookkeeping: numerical and external work, contact potential, breaks.
+    double pv = 0., pc = 0.;
+    for (const double d : visc)
+      pv += d;
+    for (const double d : cpot)
+      pc += d;
+    for (const double d : cpot2)
+      pc += d;
+    viscous_work += dt * pv;
+    for (const double d : hgw)
+      hourglass_work_total += dt * d;
+    contact_potential = pc;
+    if (geometry.velocity_patch.enabled)
+      {
+        std::vector<double> pw(nb, 0.);
+        pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+          double acc = 0.;
+          for (std::size_t i = b; i < e; ++i)
+            if (is_prescribed[i] && kind(i) == Kind::free)
+              acc -= f_total[i] * v[i];
+          pw[kb] = acc;
+        });
+        for (const double d : pw)
+          external_work += dt * d;
+      }
+    if (pseudo)
+      for (std::size_t kb = 0; kb < npb; ++kb)
+        if (n_new[kb] > 0)
+          for (std::size_t k = kb * block_size; k < std::min(P, (kb + 1) * block_size); ++k)
+            if (pair_changed[k] && pair_f[k] == 0.)
+              {
+                broken.push_back({pair_i[k], pair_j[k], current_time});
+                ++broken_count[pair_i[k]];
+                ++broken_count[pair_j[k]];
+                if (first_break < 0.)
+                  first_break = current_time;
+              }
+    for (const auto &msg : block_fault)
+      if (!msg.empty())
+        {
+          fault_message = msg;
+          break;
+        }
+    forces_computed = true;
+  }
+
+  template <int dim>
+  double
+  SPHSolver<dim>::critical_time_step() const
+  {
+    const std::size_t   nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    std::vector<double> dtb(nb, std::numeric_limits<double>::infinity());
+    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      double d = std::numeric_limits<double>::infinity();
+      for (std::size_t i = b; i < e; ++i)
+        if (kind(i) == Kind::free)
+          d = std::min(d, h / (c[i] + v[i].norm()));
+      dtb[kb] = d;
+    });
+    return *std::min_element(dtb.begin(), dtb.end());
+  }
+
+  // =================================================================
+  // Results
+  // =================================================================
+
+  template <int dim>
+  EnergyReport
+  SPHSolver<dim>::energies() const
+  {
+    const std::size_t                  nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    std::vector<std::array<double, 3>> part(nb, {{0., 0., 0.}});
+    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      std::array<double, 3> s = {{0., 0., 0.}};
+      for (std::size_t i = b; i < e; ++i)
+        if (kind(i) == Kind::free)
+          {
+            s[0] += 0.5 * m[i] * v[i].norm_square();
+            s[1] += m[i] / rho0 * states[i].w_int;
+            s[2] += m[i] / rho0 * states[i].w_p;
+          }
+        else if (kind(i) == Kind::fixed && is_wall[i] && params.wall_stress)
+          {
+            // Stress work of the wall particles (they carry stress, v = 0).
+            s[1] += m[i] / rho0 * states[i].w_int;
+            s[2] += m[i] / rho0 * states[i].w_p;
+          }
+      part[kb] = s;
+    });
+    EnergyReport r;
+    for (const auto &s : part)
+      r.kinetic += s[0], r.internal += s[1], r.plastic += s[2];
+    r.viscous       = viscous_work;
+    r.eroded        = eroded_energy;
+    r.external      = external_work;
+    r.plastic_total = r.plastic + eroded_plastic;
+    return r;
+  }
+
+  template <int dim>
+  Tensor<1, dim>
+  SPHSolver<dim>::momentum() const
+  {
+    Tensor<1, dim> p;
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::free)
+        p += m[i] * v[i];
+    return p;
+  }
+
+  template <int dim>
+  double
+  SPHSolver<dim>::total_mass() const
+  {
+    double s = 0.;
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::free)
+        s += m[i];
+    return s;
+  }
+
+  template <int dim>
+  std::array<Tensor<1, dim>, 2>
+  SPHSolver<dim>::clamp_reactions() const
+  {
+    std::array<Tensor<1, dim>, 2> r;
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::fixed)
+        r[X[i][0] < 0. ? 0 : 1] -= f_total[i];
+    return r;
+  }
+
+  template <int dim>
+  std::vector<Point<dim>>
+  SPHSolver<dim>::broken_spring_positions() const
+  {
+    std::vector<Point<dim>> p;
+    p.reserve(broken.size());
+    for (const auto &s : broken)
+      p.emplace_back(0.5 * (x[s.i] + x[s.j]));
+    return p;
+  }
+
+  template <int dim>
+  std::vector<Point<dim>>
+  SPHSolver<dim>::broken_spring_reference_positions() const
+  {
+    std::vector<Point<dim>> p;
+    p.reserve(broken.size());
+    for (const auto &s : broken)
+      p.emplace_back(0.5 * (X[s.i] + X[s.j]));
+    return p;
+  }
+
+  template <int dim>
+  std::vector<double>
+  SPHSolver<dim>::broken_spring_times() const
+  {
+    std::vector<double> t;
+    t.reserve(broken.size());
+    for (const auto &s : broken)
+      t.push_back(s.time);
+    return t;
+  }
+
+  template <int dim>
+  double
+  SPHSolver<dim>::max_damage() const
+  {
+    double d = 0.;
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::free)
+        d = std::max(d, states[i].damage);
+    return d;
+  }
+
+  template <int dim>
+  double
+  SPHSolver<dim>::max_plastic_strain() const
+  {
+    double d = 0.;
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      if (kind(i) == Kind::free)
+        d = std::max(d, states[i].eps_p);
+    return d;
+  }
+
+  template class SPHSolver<2>;
+  template class SPHSolver<3>;
+} // namespace hybeam
