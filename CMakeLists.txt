@@ -1,7 +1,7 @@
 ## HyBeam: hybrid pseudo-spring SPH / explicit FE for impact on metallic beams.
 ##
 ## One library per module, dependencies one way:
-##   app -> coupling -> {fem, sph} -> core ;  io is used by app/coupling and
+##   app -> studies -> coupling -> {fem, sph} -> core ;  io is used by app/coupling and
 ##   only reads the others through small views.
 cmake_minimum_required(VERSION 3.13.4)
 
@@ -89,6 +89,7 @@ add_subdirectory(sph)
 add_subdirectory(fem)
 add_subdirectory(coupling)
 add_subdirectory(io)
+add_subdirectory(studies)
 add_subdirectory(app)
 
 enable_testing()

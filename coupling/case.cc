@@ -8,6 +8,7 @@
 #include <hybeam/core/parameters.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/coupling/case.h>
+#include <hybeam/coupling/overlap.h>
 #include <hybeam/coupling/simulation.h>
 #include <hybeam/fem/fe_solver.h>
 #include <hybeam/sph/sph_solver.h>
@@ -27,6 +28,7 @@ namespace hybeam
     Striker::declare_parameters(prm);
     FESolver<2>::Parameters::declare_parameters(prm);
     SPHSolver<2>::Parameters::declare_parameters(prm);
+    HybridParameters::declare_parameters(prm);
     InitialVelocity::declare_parameters(prm);
     OutputParameters::declare_parameters(prm);
     CheckParameters::declare_parameters(prm);
@@ -51,6 +53,11 @@ namespace hybeam
       fe.parse_parameters(prm);
       SPHSolver<2>::Parameters sph;
       sph.parse_parameters(prm);
+      HybridParameters hybrid;
+      hybrid.parse_parameters(prm);
+      if (settings.mode == Mode::hybrid)
+        hybrid_windows(hybrid, geometry, striker, sph.dx,
+                       hybrid.overlap_factor * sph.h_over_dx * sph.dx);
       OutputParameters output;
       output.parse_parameters(prm);
       CheckParameters checks;

@@ -1,12 +1,17 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/utilities.h>
 
+#include <hybeam/core/binary_io.h>
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/initial_velocity.h>
 #include <hybeam/core/parameters.h>
+#include <hybeam/coupling/failure.h>
+#include <hybeam/coupling/model.h>
 #include <hybeam/coupling/simulation.h>
+#include <hybeam/coupling/sph_views.h>
 #include <hybeam/coupling/views.h>
 #include <hybeam/fem/fe_solver.h>
+#include <hybeam/sph/sph_solver.h>
 #include <hybeam/io/history.h>
 #include <hybeam/io/log.h>
 #include <hybeam/io/run_folder.h>
@@ -130,18 +135,8 @@ namespace hybeam
       interrupt_flag = 1;
     }
 
-    template <typename T>
-    void
-    put(std::ostream &out, const T &x)
-    {
-      out.write(reinterpret_cast<const char *>(&x), sizeof(T));
-    }
-    template <typename T>
-    void
-    get(std::istream &in, T &x)
-    {
-      in.read(reinterpret_cast<char *>(&x), sizeof(T));
-    }
+    using binary::get;
+    using binary::put;
   } // namespace
 
   void
@@ -166,24 +161,16 @@ namespace hybeam
       , folder(f)
       , log(l)
       , comm(MPI_COMM_WORLD)
+      , model(prm, comm)
       , pvd(f.file("solution.pvd"))
     {
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      jaw_material = material; // jaws: the same material as the beam
-      striker.parse_parameters(prm, geometry.height());
-      fe_params.parse_parameters(prm);
       output.parse_parameters(prm);
       checks.parse_parameters(prm);
-      initial_velocity.parse_parameters(prm);
       is_root = Utilities::MPI::this_mpi_process(comm) == 0;
     }
 
     void
     setup();
-    void
-    step(double dt);
     void
     write_output();
     void
@@ -207,27 +194,19 @@ namespace hybeam
     MPI_Comm         comm;
     bool             is_root = true;
 
-    Geometry                                  geometry;
-    Material                                  material, jaw_material;
-    Striker                                   striker;
-    typename FESolver<dim>::Parameters        fe_params;
-    OutputParameters                          output;
-    InitialVelocity                           initial_velocity;
-    CheckParameters                           checks;
-    std::unique_ptr<FESolver<dim>>            fe;
-    std::unique_ptr<History>                  history;
-    PvdSeries                                 pvd;
+    Model<dim>               model;
+    OutputParameters         output;
+    CheckParameters          checks;
+    std::string              dt_limiter = "fem";
+    std::unique_ptr<History> history;
+    PvdSeries                pvd;
 
-    double       time = 0., dt_last = 0., dt_initial = 0., dt_power = 0., dt_contact = 0.;
-    /// min(1, power-iteration step / element estimate) at t = 0: scales the
-    /// element estimate so it never exceeds the measured stability limit.
-    double       fe_calibration = 1.;
+    double       time = 0., dt_last = 0., dt_initial = 0.;
     unsigned int step_number = 0;
     double       next_output = 0., next_history = 0.;
-    double       input_energy0 = 0., max_input = 0.;
+    double       max_input = 0.;
     bool         warned_energy = false;
     double       peak_force = 0., peak_deflection = 0.;
-    double       wall_start_seconds = 0.;
     std::chrono::steady_clock::time_point start_wall, last_progress, last_bar;
   };
 
@@ -235,52 +214,12 @@ namespace hybeam
   void
   Simulation<dim>::Impl::setup()
   {
-    HYBEAM_CHECK_INPUT(settings.mode == Mode::fem,
-                       "mode = ",
-                       to_string(settings.mode),
-                       " is not available in this build yet; allowed now: fem.");
-    fe = std::make_unique<FESolver<dim>>(comm, fe_params, geometry, material, jaw_material);
-    fe->setup(striker.x0, striker.half_width);
-    if (initial_velocity.profile != InitialVelocity::Profile::none)
-      fe->set_initial_velocity(
-        [&](const Point<3> &X) { return initial_velocity.velocity(X, geometry, material); });
+    model.setup(&log);
     for (const auto &p : output.probes)
-      HYBEAM_CHECK_INPUT(fe->probe(p).found,
+      HYBEAM_CHECK_INPUT(model.probe(p).found,
                          "output/probes: the point (",
                          p,
-                         ") is not inside the FE mesh.");
-    // Both estimates are rounded to 6 digits: the power iteration sums in a
-    // partition-dependent order, and the time step must not depend on the
-    // number of MPI ranks.
-    auto round6 = [](const double x) {
-      if (!std::isfinite(x) || x <= 0.)
-        return x;
-      const double scale = std::pow(10., 5 - std::floor(std::log10(x)));
-      return std::round(x * scale) / scale;
-    };
-    dt_power = round6(fe->power_iteration_time_step());
-    // Initial accelerations (and the element estimate of the time step).
-    if (striker.enabled)
-      striker.begin_contact(std::min(dt_power, fe->critical_time_step()));
-    fe->compute_forces(0., striker.enabled ? &striker : nullptr);
-    striker.force         = Utilities::MPI::sum(striker.force, comm);
-    const double dt_nodal = fe->critical_time_step();
-    dt_contact            = std::min(dt_nodal, dt_power);
-    log << "FE mesh: " << fe->get_triangulation().n_global_active_cells() << " cells, "
-        << fe->get_dof_handler().n_dofs() << " dofs, Q" << fe_params.degree << ", "
-        << Utilities::MPI::n_mpi_processes(comm) << " rank(s); mass "
-        << fe->total_mass() << " kg\n"
-        << "time step: element estimate min(l_sub/c) = " << dt_nodal
-        << " s, power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power
-        << " s, safety factor " << settings.time_step_safety_factor << std::endl;
-    fe_calibration = round6(std::min(1., dt_power / dt_nodal));
-    if (fe_calibration < 1.)
-      log << "note: the power-iteration limit is " << fe_calibration
-          << " of the element estimate; the FE time step estimate is scaled by it."
-          << std::endl;
-
-    input_energy0          = (striker.enabled ? striker.initial_kinetic_energy() : 0.) +
-                    fe->energies().kinetic;
+                         ") is not inside the body.");
     std::vector<History::Column> cols = {
       {"time", "s"},          {"step", ""},              {"dt", "s"},
       {"kinetic", "J"},       {"internal", "J"},         {"plastic", "J"},
@@ -290,7 +229,10 @@ namespace hybeam
       {"striker_vy", "m/s"},  {"contact_force_y", "N"},  {"midspan_ux", "m"},
       {"midspan_uy", "m"},    {"midspan_vy", "m/s"},     {"reaction_left_x", "N"},
       {"reaction_left_y", "N"}, {"reaction_right_x", "N"}, {"reaction_right_y", "N"},
-      {"max_damage", ""},     {"max_plastic_strain", ""}, {"eroded_cells", ""}};
+      {"max_damage", ""},     {"max_plastic_strain", ""}, {"eroded_cells", ""},
+      {"broken_springs", ""}, {"interface_work", "J"},   {"fe_kinetic", "J"},
+      {"fe_internal", "J"},   {"sph_kinetic", "J"},      {"sph_internal", "J"},
+      {"momentum_x", "kg m/s"}, {"momentum_y", "kg m/s"}, {"coupling", "J"}};
     for (unsigned int k = 0; k < output.probes.size(); ++k)
       for (const std::string q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
         cols.push_back({"probe" + std::to_string(k) + "_" + q,
@@ -311,34 +253,6 @@ namespace hybeam
   }
 
   template <int dim>
-  void
-  Simulation<dim>::Impl::step(const double dt)
-  {
-    Striker *s = striker.enabled ? &striker : nullptr;
-    fe->kick(0.5 * dt, time + 0.5 * dt);
-    if (s)
-      {
-        s->kick(0.5 * dt);
-        s->drift(dt);
-        s->begin_contact(dt_contact);
-      }
-    fe->drift(dt);
-    if (checks.inject_nan_at_step > 0 && step_number + 1 == checks.inject_nan_at_step)
-      fe->inject_nan();
-    fe->compute_forces(dt, s);
-    if (s)
-      {
-        s->force          = Utilities::MPI::sum(s->force, comm);
-        s->contact_energy = Utilities::MPI::sum(s->contact_energy, comm);
-        s->kick(0.5 * dt);
-      }
-    time += dt;
-    fe->kick(0.5 * dt, time);
-    ++step_number;
-    dt_last = dt;
-  }
-
-  template <int dim>
   StepReport
   Simulation<dim>::Impl::make_report()
   {
@@ -346,18 +260,23 @@ namespace hybeam
     r.time            = time;
     r.step            = step_number;
     r.dt              = dt_last;
-    r.fe              = fe->energies();
-    r.striker_kinetic = striker.enabled ? striker.kinetic_energy() : 0.;
-    r.contact         = striker.enabled ? striker.contact_energy : 0.;
-    r.input           = input_energy0 + r.fe.external + r.sph.external;
-    const double now  = r.fe.kinetic + r.fe.internal + r.fe.viscous + r.fe.eroded +
+    if (model.fe)
+      r.fe = model.fe->energies();
+    if (model.sph)
+      r.sph = model.sph->energies();
+    r.striker_kinetic = model.striker.enabled ? model.striker.kinetic_energy() : 0.;
+    r.contact         = (model.striker.enabled ? model.striker.contact_energy : 0.) +
+                (model.sph ? model.sph->contact_energy() : 0.);
+    r.coupling       = model.coupling ? model.sph->slave_stress_work() : 0.;
+    r.input          = model.initial_energy() + r.fe.external + r.sph.external;
+    const double now = r.fe.kinetic + r.fe.internal + r.fe.viscous + r.fe.eroded +
                        r.sph.kinetic + r.sph.internal + r.sph.viscous + r.sph.eroded +
-                       r.striker_kinetic + r.contact;
+                       r.striker_kinetic + r.contact + r.coupling;
     // Relative to the largest input energy so far (the input of a
     // velocity patch starts at zero).
     max_input       = std::max(max_input, std::abs(r.input));
     r.balance_error = max_input > 0 ? (now - r.input) / max_input : 0.;
-    const auto pr   = fe->probe(geometry.midspan_point());
+    const auto pr   = model.probe(model.geometry.midspan_point());
     r.midspan_u     = pr.u;
     r.midspan_v     = pr.v;
     return r;
@@ -367,13 +286,23 @@ namespace hybeam
   void
   Simulation<dim>::Impl::write_history_row()
   {
-    const StepReport r  = make_report();
-    const auto       re = fe->clamp_reactions();
-    const auto       dp = fe->max_damage_and_plastic_strain();
-    std::vector<typename FESolver<dim>::ProbeValue> probe_values;
+    const StepReport            r = make_report();
+    std::array<Tensor<1, 3>, 2> re;
+    if (model.fe)
+      re = model.fe->clamp_reactions();
+    else if (model.sph)
+      {
+        const auto rs = model.sph->clamp_reactions();
+        for (unsigned int k = 0; k < 2; ++k)
+          for (unsigned int d = 0; d < dim; ++d)
+            re[k][d] = rs[k][d];
+      }
+    const auto         dp = model.max_damage_and_plastic_strain();
+    std::vector<typename Model<dim>::Probe> probe_values;
     for (const auto &p : output.probes)
-      probe_values.push_back(fe->probe(p));
-    const unsigned int n_eroded = fe->n_eroded_cells();
+      probe_values.push_back(model.probe(p));
+    const unsigned int n_eroded = model.fe ? model.fe->n_eroded_cells() : 0;
+    const auto         momentum = model.momentum();
     if (!is_root)
       return;
     std::vector<double> row = {r.time,
@@ -390,9 +319,9 @@ namespace hybeam
                                r.striker_kinetic,
                                r.input,
                                r.balance_error,
-                               striker.position[1],
-                               striker.velocity[1],
-                               striker.force[1],
+                               model.striker.position[1],
+                               model.striker.velocity[1],
+                               model.striker.force[1],
                                r.midspan_u[0],
                                r.midspan_u[1],
                                r.midspan_v[1],
@@ -402,7 +331,16 @@ namespace hybeam
                                re[1][1],
                                dp.first,
                                dp.second,
-                               double(n_eroded)};
+                               double(n_eroded),
+                               model.sph ? double(model.sph->n_broken_springs()) : 0.,
+                               model.coupling ? model.coupling->interface_work() : 0.,
+                               r.fe.kinetic,
+                               r.fe.internal,
+                               r.sph.kinetic,
+                               r.sph.internal,
+                               momentum[0],
+                               momentum[1],
+                               r.coupling};
     for (const auto &pv : probe_values)
       for (const double x : {pv.u[0], pv.u[1], pv.v[0], pv.v[1], pv.stress[0][0],
                              pv.stress[1][1], pv.stress[0][1]})
@@ -416,26 +354,39 @@ namespace hybeam
   {
     std::ostringstream name;
     name << "step-" << std::setw(6) << std::setfill('0') << step_number;
-    const std::string stem = name.str();
+    const std::string  stem  = name.str();
     const unsigned int rank  = Utilities::MPI::this_mpi_process(comm);
     const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
     if (is_root)
       std::filesystem::create_directories(folder.file("steps/" + stem));
     MPI_Barrier(comm);
-    const std::string fe_file = stem + "/fem_" + std::to_string(rank) + ".vtu";
-    write_vtu(folder.file("steps/" + fe_file), make_fe_view(*fe), time);
+    if (model.fe)
+      {
+        const std::string fe_file = stem + "/fem_" + std::to_string(rank) + ".vtu";
+        write_vtu(folder.file("steps/" + fe_file), make_fe_view(*model.fe), time);
+      }
     MPI_Barrier(comm);
     if (!is_root)
       return;
     std::vector<Block> blocks;
-    Block              fem_block{"fem", {}};
-    for (unsigned int r = 0; r < nproc; ++r)
-      fem_block.files.push_back(stem + "/fem_" + std::to_string(r) + ".vtu");
-    blocks.push_back(fem_block);
-    if (striker.enabled)
+    if (model.fe)
+      {
+        Block fem_block{"fem", {}};
+        for (unsigned int r = 0; r < nproc; ++r)
+          fem_block.files.push_back(stem + "/fem_" + std::to_string(r) + ".vtu");
+        blocks.push_back(fem_block);
+      }
+    if (model.sph)
+      {
+        write_vtp(folder.file("steps/" + stem + "/sph.vtp"), make_particle_view(*model.sph), time);
+        write_vtp(folder.file("steps/" + stem + "/springs.vtp"), make_spring_view(*model.sph), time);
+        blocks.push_back({"sph", {stem + "/sph.vtp"}});
+        blocks.push_back({"springs", {stem + "/springs.vtp"}});
+      }
+    if (model.striker.enabled)
       {
         write_vtp(folder.file("steps/" + stem + "/striker.vtp"),
-                  make_striker_view(striker, dim == 3 ? 0.5 * geometry.breadth : 0.),
+                  make_striker_view(model.striker, dim == 3 ? 0.5 * model.geometry.breadth : 0.),
                   time);
         blocks.push_back({"striker", {stem + "/striker.vtp"}});
       }
@@ -450,13 +401,16 @@ namespace hybeam
     std::ostringstream where;
     where << " at step " << step_number << ", t = " << time << " s";
     std::string problem;
-    if (!fe->fault().empty())
-      problem = fe->fault();
+    if (model.fe && !model.fe->fault().empty())
+      problem = model.fe->fault();
+    else if (model.sph && !model.sph->fault().empty())
+      problem = model.sph->fault();
     else if (!std::isfinite(r.fe.kinetic) || !std::isfinite(r.fe.internal) ||
-             !std::isfinite(striker.position[1]) || !std::isfinite(r.midspan_u[1]))
-      problem = "NaN or Inf in the FE fields (kinetic energy " +
-                std::to_string(r.fe.kinetic) + ", internal energy " +
-                std::to_string(r.fe.internal) + ")";
+             !std::isfinite(r.sph.kinetic) || !std::isfinite(r.sph.internal) ||
+             !std::isfinite(model.striker.position[1]) || !std::isfinite(r.midspan_u[1]))
+      problem = std::string("NaN or Inf in the ") + (model.fe ? (model.sph ? "FE or SPH" : "FE") : "SPH") +
+                " fields (kinetic energy " + std::to_string(r.fe.kinetic + r.sph.kinetic) +
+                ", internal energy " + std::to_string(r.fe.internal + r.sph.internal) + ")";
     else if (dt < settings.minimum_time_step_fraction * dt_initial)
       {
         std::ostringstream s;
@@ -508,9 +462,49 @@ namespace hybeam
   Simulation<dim>::Impl::write_summary(const std::string &status, const std::string &message)
   {
     const StepReport r       = make_report();
-    const auto       dp      = fe->max_damage_and_plastic_strain();
-    const auto       eroded  = fe->eroded_cell_centres();
-    const double     t_erode = fe->first_erosion_time();
+    const auto       dp      = model.max_damage_and_plastic_strain();
+    const auto       eroded  = model.fe ? model.fe->eroded_cell_centres() : std::vector<Point<dim>>();
+    const double     t_erode = model.fe ? model.fe->first_erosion_time() : std::numeric_limits<double>::infinity();
+    const std::vector<Point<dim>> broken =
+      model.sph ? model.sph->broken_spring_reference_positions() : std::vector<Point<dim>>();
+    const double t_break = model.sph ? model.sph->first_break_time() : -1.;
+
+    // Energy partition (issue 7): plastic work by zone (FailureZones: notch,
+    // supports, under the striker, elsewhere), and "fracture", the plastic
+    // work of the particles that lost a spring (the failed material).
+    const FailureZones  zones(model.geometry, model.striker);
+    const unsigned int  nz = zones.zones().size();
+    std::vector<double> zw(nz + 1, 0.);
+    if (model.fe)
+      {
+        for (const auto &cw : model.fe->cell_plastic_work())
+          zw[zones.zone_of(Point<2>(cw.first[0], cw.first[1]))] += cw.second;
+        Utilities::MPI::sum(zw, comm, zw);
+      }
+    if (model.sph)
+      {
+        const auto & sp   = *model.sph;
+        const double rho0 = model.material.density();
+        for (std::size_t i = 0; i < sp.n_particles(); ++i)
+          {
+            const auto k = sp.kind(i);
+            if (!(k == SPHSolver<dim>::Kind::free ||
+                  (k == SPHSolver<dim>::Kind::fixed && sp.wall(i) &&
+                   model.sph_params.wall_stress)))
+              continue;
+            const double w = sp.mass(i) / rho0 * sp.state(i).w_p;
+            const auto   X = sp.reference_position(i);
+            zw[sp.n_broken_springs_of(i) > 0 ? nz : zones.zone_of(Point<2>(X[0], X[1]))] += w;
+          }
+      }
+    std::vector<Point<dim>> failed = eroded;
+    failed.insert(failed.end(), broken.begin(), broken.end());
+    const double resolution =
+      model.sph ? model.sph_params.dx :
+                  model.geometry.height() / model.fe_params.mesh.elements_through_thickness;
+    FailureEvidence evidence = make_failure_evidence(failed, resolution, model.striker);
+    evidence.beam_bottom_y   = r.midspan_u[1];
+    const FailureReport failure = classify_failure(model.geometry, model.striker, evidence);
     const double     wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
     if (!is_root)
@@ -544,7 +538,7 @@ namespace hybeam
       << "  \"wall_time\": " << num(wall) << ",\n"
       << "  \"final_midspan_deflection\": " << num(-r.midspan_u[1]) << ",\n"
       << "  \"peak_midspan_deflection\": " << num(peak_deflection) << ",\n"
-      << "  \"striker_velocity\": " << num(striker.velocity[1]) << ",\n"
+      << "  \"striker_velocity\": " << num(model.striker.velocity[1]) << ",\n"
       << "  \"peak_contact_force\": " << num(peak_force) << ",\n"
       << "  \"max_damage\": " << num(dp.first) << ",\n"
       << "  \"max_plastic_strain\": " << num(dp.second) << ",\n"
@@ -554,9 +548,57 @@ namespace hybeam
       << (eroded.empty() ? std::string("null, null") :
                            num(eroded[0][0]) + ", " + num(eroded[0][1]))
       << "],\n"
+      << "  \"broken_springs\": " << broken.size() << ",\n"
+      << "  \"first_break_time\": " << (t_break >= 0 ? num(t_break) : std::string("null"))
+      << ",\n"
+      << "  \"first_broken_spring\": ["
+      << (broken.empty() ? std::string("null, null") :
+                           num(broken[0][0]) + ", " + num(broken[0][1]))
+      << "],\n"
+      << "  \"particles\": " << (model.sph ? model.sph->n_particles() : 0) << ",\n"
+      << "  \"slave_particles\": " << (model.coupling ? model.coupling->n_slaves() : 0) << ",\n"
+      << "  \"fe_cells\": " << (model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0)
+      << ",\n"
       << "  \"eroded_region\": {\"x_min\": " << num(xmin) << ", \"x_max\": " << num(xmax)
       << ", \"y_min\": " << num(ymin) << ", \"y_max\": " << num(ymax) << "},\n"
-      << "  \"energy\": {\"input\": " << num(r.input)
+      << failure_summary_json(failure);
+    {
+      double notch = 0., left = 0., right = 0., under = 0., elsewhere = 0.;
+      for (unsigned int k = 0; k < nz; ++k)
+        switch (zones.zones()[k].kind)
+          {
+            case FailureZones::Kind::notch:
+              notch += zw[k];
+              break;
+            case FailureZones::Kind::left_support:
+              left += zw[k];
+              break;
+            case FailureZones::Kind::right_support:
+              right += zw[k];
+              break;
+            case FailureZones::Kind::under_striker:
+              under += zw[k];
+              break;
+            default:
+              elsewhere += zw[k];
+          }
+      const double kin = r.fe.kinetic + r.sph.kinetic, el = r.fe.elastic() + r.sph.elastic();
+      const double er = r.fe.eroded + r.sph.eroded;
+      const double numerical = r.fe.viscous + r.sph.viscous + r.contact + r.coupling;
+      const double sum = notch + left + right + under + elsewhere + zw[nz] + er + kin +
+                         r.striker_kinetic + el + numerical;
+      j << "  \"energy_partition\": {\"plastic_notch\": " << num(notch)
+        << ", \"plastic_left_support\": " << num(left)
+        << ", \"plastic_right_support\": " << num(right)
+        << ", \"plastic_under_striker\": " << num(under)
+        << ", \"plastic_elsewhere\": " << num(elsewhere) << ", \"fracture\": " << num(zw[nz])
+        << ", \"eroded\": " << num(er) << ", \"kinetic\": " << num(kin)
+        << ", \"striker_kinetic\": " << num(r.striker_kinetic) << ", \"elastic\": " << num(el)
+        << ", \"numerical\": " << num(numerical) << ", \"sum\": " << num(sum)
+        << ", \"input\": " << num(r.input) << ", \"balance_error\": " << num(r.balance_error)
+        << "},\n";
+    }
+    j << "  \"energy\": {\"input\": " << num(r.input)
       << ", \"kinetic\": " << num(r.fe.kinetic + r.sph.kinetic)
       << ", \"striker_kinetic\": " << num(r.striker_kinetic)
       << ", \"elastic\": " << num(r.fe.elastic() + r.sph.elastic())
@@ -565,6 +607,8 @@ namespace hybeam
       << ", \"viscous\": " << num(r.fe.viscous + r.sph.viscous)
       << ", \"contact\": " << num(r.contact)
       << ", \"external\": " << num(r.fe.external + r.sph.external)
+      << ", \"interface_work\": " << num(model.coupling ? model.coupling->interface_work() : 0.)
+      << ", \"coupling\": " << num(r.coupling)
       << ", \"balance_error\": " << num(r.balance_error) << "}\n"
       << "}\n";
     write_file_atomically(folder.file("summary.json"), j.str());
@@ -588,15 +632,11 @@ namespace hybeam
       const std::uint64_t magic = 0x48794265616d3031ULL; // "HyBeam01"
       put(out, magic);
       put(out, static_cast<std::uint64_t>(step_number));
-      for (const double x : {time, dt_last, dt_initial, dt_power, dt_contact, fe_calibration,
-                             next_output, next_history, input_energy0, max_input, peak_force,
-                             peak_deflection, striker.contact_energy})
+      for (const double x : {time, dt_last, dt_initial, next_output, next_history, max_input,
+                             peak_force, peak_deflection})
         put(out, x);
       put(out, warned_energy);
-      put(out, striker.position);
-      put(out, striker.velocity);
-      put(out, striker.force);
-      fe->save(out);
+      model.save(out);
       out.flush();
       HYBEAM_CHECK_INPUT(out.good(), "writing the checkpoint '", name, "' failed (disk full?).");
     }
@@ -646,17 +686,13 @@ namespace hybeam
                        meta_step,
                        " of this run.");
     step_number = step;
-    for (double *x : {&time, &dt_last, &dt_initial, &dt_power, &dt_contact, &fe_calibration,
-                      &next_output, &next_history, &input_energy0, &max_input, &peak_force,
-                      &peak_deflection, &striker.contact_energy})
+    for (double *x : {&time, &dt_last, &dt_initial, &next_output, &next_history, &max_input,
+                      &peak_force, &peak_deflection})
       get(in, *x);
     get(in, warned_energy);
-    get(in, striker.position);
-    get(in, striker.velocity);
-    get(in, striker.force);
     try
       {
-        fe->load(in);
+        model.load(in);
       }
     catch (const std::exception &e)
       {
@@ -688,10 +724,11 @@ namespace hybeam
     Impl &s = *impl;
     s.setup();
     const double T  = s.settings.end_time;
-    const double C  = s.settings.time_step_safety_factor;
     auto         dt_rule = [&]() {
-      double dt = C * s.fe_calibration * s.fe->critical_time_step();
-      dt        = std::min(dt, s.settings.maximum_time_step);
+      double dt = s.model.time_step(&s.dt_limiter);
+      if (s.settings.maximum_time_step < dt)
+        s.dt_limiter = "maximum";
+      dt = std::min(dt, s.settings.maximum_time_step);
       if (s.checks.collapse_dt_at_step > 0 && s.step_number + 1 >= s.checks.collapse_dt_at_step)
         dt *= std::pow(0.5, s.step_number + 2 - s.checks.collapse_dt_at_step);
       return dt;
@@ -744,10 +781,15 @@ namespace hybeam
         double dt = dt_rule();
         if (s.time + dt > T - eps)
           dt = T - s.time;
-        s.step(dt);
+        if (s.checks.inject_nan_at_step > 0 && s.step_number + 1 == s.checks.inject_nan_at_step)
+          s.model.inject_nan();
+        s.model.step(dt, s.time);
+        s.time += dt;
+        ++s.step_number;
+        s.dt_last = dt;
         report = s.make_report();
         s.check_faults(report, dt);
-        s.peak_force      = std::max(s.peak_force, std::abs(s.striker.force[1]));
+        s.peak_force      = std::max(s.peak_force, std::abs(s.model.striker.force[1]));
         s.peak_deflection = std::max(s.peak_deflection, -report.midspan_u[1]);
         if (s.time >= s.next_history - eps || s.time >= T - eps)
           {
@@ -788,7 +830,7 @@ namespace hybeam
             s.last_progress = now;
             const double frac = s.time / T;
             s.log << "step " << s.step_number << "  t = " << std::setprecision(4) << s.time
-                  << " s  dt = " << dt << " s (fem)  " << std::setprecision(3)
+                  << " s  dt = " << dt << " s (" << s.dt_limiter << ")  " << std::setprecision(3)
                   << 100. * frac << "%  wall " << elapsed << " s  left ~"
                   << (frac > 0 ? elapsed * (1 - frac) / frac : 0.) << " s  energy error "
                   << report.balance_error << std::setprecision(6) << std::endl;

@@ -220,6 +220,70 @@ namespace hybeam
   }
 
   template <int dim>
+  std::vector<std::pair<Point<dim>, double>>
+  FESolver<dim>::cell_plastic_work() const
+  {
+    std::vector<std::pair<Point<dim>, double>> out;
+    const unsigned int                         n_nodes = dofs_per_cell / dim;
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      {
+        if (cells[c].eroded)
+          continue;
+        double w = 0.;
+        for (unsigned int q = 0; q < n_q; ++q)
+          w += cells[c].states[q].w_p * JxW[c * n_q + q];
+        Point<dim> centre;
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          for (unsigned int d = 0; d < dim; ++d)
+            centre[d] += node_X[cell_dofs[c * dofs_per_cell + n * dim + d]][d] / n_nodes;
+        out.emplace_back(centre, w);
+      }
+    return out;
+  }
+
+  template <int dim>
+  double
+  FESolver<dim>::add_boundary_layer_mass(const unsigned int boundary, const double depth)
+  {
+    const QGaussLobatto<dim - 1> nodal(params.degree + 1);
+    FEFaceValues<dim>            fev(*fe, nodal, update_values | update_JxW_values);
+    std::vector<types::global_dof_index> dofs(dofs_per_cell);
+    const double                         t     = thickness_factor();
+    double                               added = 0.;
+    Vector                               extra(mass);
+    extra = 0.;
+    for (const auto &cell : dof_handler.active_cell_iterators())
+      {
+        if (!cell->is_locally_owned())
+          continue;
+        const double rho = (cell->material_id() == material_id::jaw ? jaw_material : material)
+                             .density();
+        for (const unsigned int f : cell->face_indices())
+          {
+            if (!cell->at_boundary(f) || cell->face(f)->boundary_id() != boundary)
+              continue;
+            fev.reinit(cell, f);
+            cell->get_dof_indices(dofs);
+            for (unsigned int i = 0; i < dofs_per_cell; ++i)
+              {
+                const unsigned int c = fe->system_to_component_index(i).first;
+                double             m = 0.;
+                for (unsigned int q = 0; q < nodal.size(); ++q)
+                  m += rho * depth * fev.shape_value_component(i, q, c) * fev.JxW(q) * t;
+                extra(dofs[i]) += m;
+                added += m;
+              }
+          }
+      }
+    extra.compress(VectorOperation::add);
+    mass += extra;
+    mass.update_ghost_values();
+    for (unsigned int i = 0; i < mass.locally_owned_size(); ++i)
+      inv_mass.local_element(i) = 1. / mass.local_element(i);
+    return Utilities::MPI::sum(added, comm) / dim;
+  }
+
+  template <int dim>
   void
   FESolver<dim>::setup_boundary_dofs()
   {
@@ -533,8 +597,13 @@ namespace hybeam
                         for (unsigned int n = 0; n < n_nodes; ++n)
                           for (unsigned int d = 0; d < dim; ++d)
                             xc[d] += (node_X[dofs[n * dim + d]][d] + ue[n * dim + d]) / n_nodes;
-                        s << "inverted element (J = " << J << ") at x = " << xc
-                          << " (fem/erosion = false)";
+                        if (std::isfinite(J))
+                          s << "inverted element (J = " << J << ") at x = " << xc
+                            << " (fem/erosion = false)";
+                        else
+                          s << "NaN or Inf in the FE displacement field (J = " << J
+                            << ") in the element at reference x = "
+                            << node_X[dofs[0]];
                         fault_message = s.str();
                       }
                     continue;

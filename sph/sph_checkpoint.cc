@@ -177,7 +177,8 @@ namespace hybeam
     // Broken springs and bookkeeping.
     w.array(broken);
     for (const double d : {first_break, current_time, viscous_work, hourglass_work_total,
-                           eroded_energy, eroded_plastic, external_work, contact_potential})
+                           eroded_energy, eroded_plastic, external_work, contact_potential,
+                           slave_work})
       w.value(d);
     w.value(n_lost);
     w.value(n_rebuilds);
@@ -222,7 +223,8 @@ namespace hybeam
                        "sph checkpoint has ", P, " springs, this case has ", pair_i.size(), ".");
     const auto n_cand   = r.value<std::uint64_t>();
     const auto n_broken = r.value<std::uint64_t>();
-    HYBEAM_CHECK_INPUT(n_broken <= P, truncated);
+    const std::uint64_t max_pairs = std::uint64_t(N) * (N - 1) / 2;
+    HYBEAM_CHECK_INPUT(P <= max_pairs && n_cand <= max_pairs && n_broken <= P, truncated);
 
     // Particles.
     for (auto *a : {&x, &v, &f_total, &xsph_dv})
@@ -262,7 +264,8 @@ namespace hybeam
     // Broken springs and bookkeeping.
     r.array(broken, n_broken, "broken springs");
     for (double *s : {&first_break, &current_time, &viscous_work, &hourglass_work_total,
-                      &eroded_energy, &eroded_plastic, &external_work, &contact_potential})
+                      &eroded_energy, &eroded_plastic, &external_work, &contact_potential,
+                      &slave_work})
       r.value(*s);
     r.value(n_lost);
     r.value(n_rebuilds);

@@ -1160,7 +1160,7 @@ namespace hybeam
     const double as_n   = params.artificial_stress_exponent;
     const double alpha = params.alpha, beta = params.beta, h2 = 0.01 * h * h;
     const double dc = contact_distance, kc = contact_k;
-    std::vector<double>        visc(npb, 0.), cpot(npb, 0.), hgw(npb, 0.);
+    std::vector<double>        visc(npb, 0.), cpot(npb, 0.), hgw(npb, 0.), slw(npb, 0.);
     std::vector<std::uint32_t> n_new(npb, 0);
     pool->for_blocks(P, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       // Local pointers: the stores below cannot alias the member vectors.
@@ -1191,7 +1191,8 @@ namespace hybeam
       const unsigned char               free_kind = static_cast<unsigned char>(Kind::free);
       const unsigned char               fixed_kind = static_cast<unsigned char>(Kind::fixed);
 
-      double        pv = 0., pc = 0., ph = 0.;
+      double        pv = 0., pc = 0., ph = 0., ps = 0.;
+      const unsigned char slave_kind = static_cast<unsigned char>(Kind::slave);
       std::uint32_t nn = 0;
       for (std::size_t k = b; k < e; ++k)
         {
@@ -1246,6 +1247,13 @@ namespace hybeam
               if (F != 0.)
                 {
                   fo = Pp[i] * wp[si[k]] - Pp[j] * wp[sj[k]];
+                  // Free-slave pair: the power of the slave's stress on its
+                  // velocity difference to the free particle, which no
+                  // internal energy holds (see slave_stress_work()).
+                  if (kj == slave_kind)
+                    ps += (Pp[j] * wp[sj[k]]) * vij;
+                  else if (ki == slave_kind)
+                    ps -= (Pp[i] * wp[si[k]]) * vij;
                   const double vx = vij * xij;
                   if (vx < 0. || as_on)
                     {
@@ -1302,6 +1310,7 @@ namespace hybeam
           fout[k] = fo;
         }
       visc[kb]  = pv;
+      slw[kb]   = ps;
       cpot[kb]  = pc;
       hgw[kb]   = ph;
       n_new[kb] = nn;
@@ -1424,6 +1433,8 @@ namespace hybeam
     for (const double d : cpot2)
       pc += d;
     viscous_work += dt * pv;
+    for (const double d : slw)
+      slave_work += dt * d;
     for (const double d : hgw)
       hourglass_work_total += dt * d;
     contact_potential = pc;

@@ -3,6 +3,7 @@
 #   cli       the hybeam command: help, version, parameters, errors
 #   cases     every cases/*/*.prm parses
 #   fem, sph, coupling   physics verification of each side
+#   studies   failure classifier, ballistic-limit search, sweep, compare
 #   slow      full studies; not run by default (ctest -LE slow is what CI runs)
 find_package(GTest REQUIRED)
 
@@ -21,7 +22,7 @@ foreach(_label unit fem sph coupling io studies robustness)
     target_compile_definitions(${_name} PRIVATE
       HYBEAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       HYBEAM_BINARY_DIR="${CMAKE_BINARY_DIR}")
-    target_link_libraries(${_name} hybeam_coupling hybeam_gtest_main)
+    target_link_libraries(${_name} hybeam_studies hybeam_coupling hybeam_gtest_main)
     set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
     add_test(NAME ${_label}.${_name} COMMAND ${_name}
              WORKING_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
@@ -58,6 +59,10 @@ foreach(_label fem sph coupling io studies robustness slow)
                      ${CMAKE_BINARY_DIR}/tests/scratch/${_label}.${_name})
     set_tests_properties(${_label}.${_name} PROPERTIES LABELS ${_label} TIMEOUT 3000
                          SKIP_RETURN_CODE 77)
+    if(_label STREQUAL "studies")
+      # The study tests run two cases at once (--jobs 2).
+      set_tests_properties(${_label}.${_name} PROPERTIES PROCESSORS 2)
+    endif()
   endforeach()
 endforeach()
 

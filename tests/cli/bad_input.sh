@@ -65,7 +65,7 @@ bad 2 "shape = 'round'" 's/set thickness = 0.008/set thickness = 0.008\n  set ad
 bad 2 "only allowed for a plate" 's/set thickness = 0.008/set thickness = 0.008\n  set additional notches = v left 0.0 0.001 0.001/'
 bad 2 "velocity patch/enabled = true is only allowed" 's/set thickness = 0.008/set thickness = 0.008\n  subsection velocity patch\n    set enabled = true\n    set to = 0.001\n  end/'
 bad 2 "is not a point" 's/set mode = fem/set mode = fem\nsubsection output\n  set probes = 0.1\nend/'
-bad 2 "is not inside the FE mesh" 's/set mode = fem/set mode = fem\nsubsection output\n  set probes = 5, 5\nend/'
+bad 2 "is not inside the body" 's/set mode = fem/set mode = fem\nsubsection output\n  set probes = 5, 5\nend/'
 bad 2 "checks/energy error stop" 's/set mode = fem/set mode = fem\nsubsection checks\n  set energy error stop = 0.01\nend/'
 bad 2 "degree" 's/set elements through thickness = 2/set elements through thickness = 2\n  set degree = 7/'
 bad 2 "fem/fine element size" 's/set elements through thickness = 2/set elements through thickness = 2\n  set fine element size = 0.05/'

@@ -1,8 +1,9 @@
 """ParaView itself opens a run (issue 8): pvbatch (headless, under
-xvfb-run) reads solution.pvd, finds every block (fem, striker) and every
+xvfb-run) reads solution.pvd, finds every block (fem, sph, springs, striker) and every
 field with its number of components (vectors 3, the stress tensor 9,
 scalars 1), as many time steps as solution.pvd lists, TimeValue field data
-in each file, and scripts/render.py renders a PNG. Skipped (exit 77) where
+in each file, and scripts/render.py renders a PNG. A small hybrid run (cases/notched_beam),
+so that every block is there. Skipped (exit 77) where
 ParaView is not installed; scripts/install-deps installs it, so CI runs it."""
 import os
 import shutil
@@ -16,8 +17,8 @@ if not shutil.which("pvbatch") or not shutil.which("xvfb-run"):
     print("ParaView (pvbatch) or xvfb-run not installed: skipped")
     raise SystemExit(77)
 
-folder = run(case("fem_notched_beam/notched_beam.prm"), "fem/elements through thickness=2",
-             "striker/velocity=25", "run/end time=0.0002", "run/output interval=0.00005")
+folder = run(case("notched_beam/notched_beam.prm"), "run/end time=0.00004",
+             "run/output interval=0.00001")
 pvd = os.path.join(folder, "solution.pvd")
 n_steps = len(ET.parse(pvd).getroot().findall(".//DataSet"))
 probe = os.path.join(SCRATCH, "probe.py")
@@ -61,14 +62,21 @@ check(steps == [n_steps], f"ParaView sees {steps} time steps; solution.pvd lists
 blocks = {l[1]: l for l in lines if l and l[0] == "BLOCK"}
 fields = {(l[1], l[3]): int(l[4]) for l in lines if l and l[0] == "FIELD"}
 kinds = {(l[1], l[3]): l[2] for l in lines if l and l[0] == "FIELD"}
-for b in ["fem", "striker"]:
+for b in ["fem", "sph", "springs", "striker"]:
     check(b in blocks and int(blocks[b][2]) > 0, f"block '{b}' with points")
     check(b in blocks and blocks[b][4] == "TimeValue", f"block '{b}' carries TimeValue field data")
 expected = {("fem", "displacement"): (3, "POINT"), ("fem", "velocity"): (3, "POINT"),
             ("fem", "stress"): (9, "CELL"), ("fem", "von_mises"): (1, "CELL"),
             ("fem", "pressure"): (1, "CELL"), ("fem", "plastic_strain"): (1, "CELL"),
             ("fem", "damage"): (1, "CELL"), ("fem", "plastic_work"): (1, "CELL"),
-            ("striker", "velocity"): (3, "POINT"), ("striker", "force"): (3, "POINT")}
+            ("striker", "velocity"): (3, "POINT"), ("striker", "force"): (3, "POINT"),
+            ("sph", "displacement"): (3, "POINT"), ("sph", "velocity"): (3, "POINT"),
+            ("sph", "stress"): (9, "POINT"), ("sph", "von_mises"): (1, "POINT"),
+            ("sph", "pressure"): (1, "POINT"), ("sph", "density"): (1, "POINT"),
+            ("sph", "plastic_strain"): (1, "POINT"), ("sph", "damage"): (1, "POINT"),
+            ("sph", "plastic_work"): (1, "POINT"), ("sph", "broken_springs"): (1, "POINT"),
+            ("sph", "kind"): (1, "POINT"), ("springs", "factor"): (1, "CELL"),
+            ("springs", "damage"): (1, "CELL"), ("springs", "broken"): (1, "CELL")}
 for (b, name), (nc, kind) in expected.items():
     got = fields.get((b, name))
     check(got == nc and kinds.get((b, name)) == kind,

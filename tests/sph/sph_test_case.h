@@ -125,7 +125,9 @@ namespace hybeam::sph_test
       {
         t = step(s, striker, t, control.safety_factor);
         if (control.expect_no_fault)
-          EXPECT_EQ(s.fault(), "");
+          {
+            EXPECT_EQ(s.fault(), "");
+          }
         if (!s.fault().empty() || (monitor && !monitor(t)))
           break;
       }

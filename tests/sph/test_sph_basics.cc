@@ -2,86 +2,20 @@
 // tests of the rates, momentum and energy conservation in an impact, and
 // independence of the results from the number of threads.
 
-#include <deal.II/base/parameter_handler.h>
-
-#include <hybeam/core/case_settings.h>
-#include <hybeam/core/geometry.h>
-#include <hybeam/core/material.h>
-#include <hybeam/core/striker.h>
 #include <hybeam/sph/sph_solver.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
-#include <functional>
 #include <iostream>
 #include <string>
+
+#include "sph_test_case.h"
 
 namespace
 {
   using namespace hybeam;
-
-  template <int dim>
-  struct Case
-  {
-    dealii::ParameterHandler          prm;
-    CaseSettings                      settings;
-    Geometry                          geometry;
-    Material                          material;
-    Striker                           striker;
-    typename SPHSolver<dim>::Parameters sph;
-
-    explicit Case(const std::string &text)
-    {
-      CaseSettings::declare_parameters(prm);
-      Geometry::declare_parameters(prm);
-      Material::declare_parameters(prm);
-      Striker::declare_parameters(prm);
-      SPHSolver<dim>::Parameters::declare_parameters(prm);
-      prm.parse_input_from_string(text);
-      settings.parse_parameters(prm);
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      striker.parse_parameters(prm, geometry.height());
-      sph.parse_parameters(prm);
-    }
-  };
-
-  /// Velocity Verlet as the driver does it.
-  template <int dim>
-  void
-  run(SPHSolver<dim> &s, Striker *striker, const double t_end, const double C,
-      const std::function<bool(double)> &monitor = {})
-  {
-    double t = 0.;
-    if (striker)
-      striker->begin_contact(s.critical_time_step());
-    s.compute_forces(0., striker);
-    while (t < t_end)
-      {
-        const double dt_crit = s.critical_time_step();
-        const double dt      = C * dt_crit;
-        s.kick(0.5 * dt, t);
-        if (striker)
-          striker->kick(0.5 * dt);
-        s.drift(dt);
-        if (striker)
-          {
-            striker->drift(dt);
-            striker->begin_contact(dt_crit);
-          }
-        s.compute_forces(dt, striker);
-        s.kick(0.5 * dt, t + dt);
-        if (striker)
-          striker->kick(0.5 * dt);
-        t += dt;
-        ASSERT_EQ(s.fault(), "");
-        if (monitor && !monitor(t))
-          break;
-      }
-  }
+  using sph_test::Case;
 
   // -------------------------------------------------------------------
   // Kernels. Reference: the normalisation int W dV = 1 (checked as a
@@ -243,7 +177,7 @@ namespace
     SPHSolver<3> s(cs.sph, cs.geometry, cs.material);
     s.setup();
     const double p0 = cs.striker.mass * cs.striker.velocity[1];
-    run<3>(s, &cs.striker, 4e-6, 0.3);
+    sph_test::run(s, &cs.striker, 4e-6, {0.3});
     const double lost = p0 - cs.striker.mass * cs.striker.velocity[1];
     std::cout << "[3D impact] " << s.n_particles() << " particles, " << s.n_springs()
               << " springs, striker lost " << lost << " N s, plate gained " << s.momentum()[1]

@@ -4,14 +4,6 @@
 // notched-beam case with a small velocity-Verlet driver and prints the
 // crack (used to choose the striker; run with --gtest_also_run_disabled_tests).
 
-#include <deal.II/base/parameter_handler.h>
-
-#include <hybeam/core/case_settings.h>
-#include <hybeam/core/geometry.h>
-#include <hybeam/core/initial_velocity.h>
-#include <hybeam/core/material.h>
-#include <hybeam/core/parameters.h>
-#include <hybeam/core/striker.h>
 #include <hybeam/sph/sph_solver.h>
 
 #include <gtest/gtest.h>
@@ -19,77 +11,26 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <iostream>
-#include <numeric>
 #include <string>
+
+#include "sph_test_case.h"
 
 namespace
 {
   using namespace hybeam;
   using Solver = SPHSolver<2>;
+  using Case   = sph_test::Case<2>;
 
-  struct CaseFile
-  {
-    dealii::ParameterHandler prm;
-    CaseSettings             settings;
-    Geometry                 geometry;
-    Material                 material;
-    Striker                  striker;
-    InitialVelocity          initial_velocity;
-    Solver::Parameters       sph;
-
-    explicit CaseFile(const std::string &file)
-    {
-      CaseSettings::declare_parameters(prm);
-      Geometry::declare_parameters(prm);
-      Material::declare_parameters(prm);
-      Striker::declare_parameters(prm);
-      InitialVelocity::declare_parameters(prm);
-      Solver::Parameters::declare_parameters(prm);
-      prm::read_case_file(prm, std::string(HYBEAM_SOURCE_DIR) + "/" + file);
-      settings.parse_parameters(prm);
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      striker.parse_parameters(prm, geometry.height());
-      initial_velocity.parse_parameters(prm);
-      sph.parse_parameters(prm);
-    }
-  };
-
-  /// Velocity Verlet as the driver does it; returns the time reached.
+  /// The driver's loop with the case's striker (if enabled) and time step
+  /// factor; stops at a fault (checked by the caller). Returns the time reached.
   double
-  run(Solver &s, CaseFile &cs, const double t_end, const unsigned int max_steps,
+  run(Solver &s, Case &cs, const double t_end, const unsigned int max_steps,
       const std::function<bool(double)> &monitor = {})
   {
-    Striker *striker = cs.striker.enabled ? &cs.striker : nullptr;
-    double   t       = 0.;
-    if (striker)
-      striker->begin_contact(s.critical_time_step());
-    s.compute_forces(0., striker);
-    const double C = cs.settings.time_step_safety_factor;
-    for (unsigned int n = 0; n < max_steps && t < t_end; ++n)
-      {
-        const double dt_crit = s.critical_time_step();
-        const double dt      = C * dt_crit;
-        s.kick(0.5 * dt, t);
-        if (striker)
-          striker->kick(0.5 * dt);
-        s.drift(dt);
-        if (striker)
-          {
-            striker->drift(dt);
-            striker->begin_contact(dt_crit);
-          }
-        s.compute_forces(dt, striker);
-        s.kick(0.5 * dt, t + dt);
-        if (striker)
-          striker->kick(0.5 * dt);
-        t += dt;
-        if (!s.fault().empty() || (monitor && !monitor(t)))
-          break;
-      }
-    return t;
+    return sph_test::run(s, cs.striker.enabled ? &cs.striker : nullptr, t_end,
+                         {cs.settings.time_step_safety_factor, max_steps, false}, monitor);
   }
 
   // Reference: the case files must stay readable and runnable (they are
@@ -99,7 +40,7 @@ namespace
     for (const std::string file :
          {"cases/sph_notched_beam/notched_beam.prm", "cases/sph_oscillating_plate/oscillating_plate.prm"})
       {
-        CaseFile cs(file);
+        Case cs(file, sph_test::Source::case_file);
         EXPECT_EQ(cs.settings.mode, Mode::sph) << file;
         Solver s(cs.sph, cs.geometry, cs.material);
         s.setup();
@@ -115,7 +56,7 @@ namespace
 
   TEST(SPHCases, DISABLED_RunNotchedBeam)
   {
-    CaseFile cs("cases/sph_notched_beam/notched_beam.prm");
+    Case     cs("cases/sph_notched_beam/notched_beam.prm", sph_test::Source::case_file);
     Solver   s(cs.sph, cs.geometry, cs.material);
     s.setup();
     const auto   wall0   = std::chrono::steady_clock::now();

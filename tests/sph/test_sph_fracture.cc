@@ -3,12 +3,6 @@
 // across the ligament; an un-notched strip of the same size needs a longer
 // pull (a larger end displacement) to break.
 
-#include <deal.II/base/parameter_handler.h>
-
-#include <hybeam/core/case_settings.h>
-#include <hybeam/core/geometry.h>
-#include <hybeam/core/material.h>
-#include <hybeam/core/striker.h>
 #include <hybeam/sph/sph_solver.h>
 
 #include <gtest/gtest.h>
@@ -19,37 +13,15 @@
 #include <iostream>
 #include <numeric>
 #include <string>
+#include <vector>
+
+#include "sph_test_case.h"
 
 namespace
 {
   using namespace hybeam;
   using Solver = SPHSolver<2>;
-
-  struct Case
-  {
-    dealii::ParameterHandler prm;
-    CaseSettings             settings;
-    Geometry                 geometry;
-    Material                 material;
-    Striker                  striker;
-    Solver::Parameters       sph;
-
-    explicit Case(const std::string &text)
-    {
-      CaseSettings::declare_parameters(prm);
-      Geometry::declare_parameters(prm);
-      Material::declare_parameters(prm);
-      Striker::declare_parameters(prm);
-      Solver::Parameters::declare_parameters(prm);
-      prm.parse_input_from_string(text);
-      settings.parse_parameters(prm);
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      striker.parse_parameters(prm, geometry.height());
-      sph.parse_parameters(prm);
-    }
-  };
+  using Case   = sph_test::Case<2>;
 
   /// Strip 40 mm x 10 mm, plane stress, ductile steel with linear
   /// hardening and the critical-plastic-strain damage model (D = eps_p/0.15).
@@ -158,27 +130,16 @@ namespace
     for (std::size_t i = 0; i < s.n_particles(); ++i)
       if (s.reference_position(i)[0] < cs.geometry.x_min() + s.lattice_spacing(0))
         s.set_kind(i, Solver::Kind::fixed);
-    PullResult r;
-    double     t = 0.;
-    s.compute_forces(0., nullptr);
+    PullResult   r;
     unsigned int n = 0;
-    while (t < t_end)
-      {
-        const double dt = 0.3 * s.critical_time_step();
-        s.kick(0.5 * dt, t);
-        s.drift(dt);
-        s.compute_forces(dt, nullptr);
-        s.kick(0.5 * dt, t + dt);
-        t += dt;
-        EXPECT_EQ(s.fault(), "");
-        if (!s.fault().empty())
-          break;
-        if (++n % 50 == 0 && s.n_broken_springs() > 0 && !connected(s))
-          {
-            r.separated_at = t;
-            break;
-          }
-      }
+    sph_test::run(s, nullptr, t_end, {0.3}, [&](const double t) {
+      if (++n % 50 == 0 && s.n_broken_springs() > 0 && !connected(s))
+        {
+          r.separated_at = t;
+          return false;
+        }
+      return true;
+    });
     r.first_break = s.first_break_time();
     r.n_broken    = s.n_broken_springs();
     if (r.n_broken > 0)

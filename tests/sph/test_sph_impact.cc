@@ -1,78 +1,23 @@
 // Striker impact on SPH particles: momentum exchange, energy balance, and
 // independence of the results from the number of threads.
 
-#include <deal.II/base/parameter_handler.h>
-
-#include <hybeam/core/case_settings.h>
-#include <hybeam/core/geometry.h>
-#include <hybeam/core/material.h>
-#include <hybeam/core/striker.h>
 #include <hybeam/sph/sph_solver.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <iostream>
 #include <string>
+#include <vector>
+
+#include "sph_test_case.h"
 
 namespace
 {
   using namespace hybeam;
   using Solver = SPHSolver<2>;
-
-  struct Case
-  {
-    dealii::ParameterHandler prm;
-    CaseSettings             settings;
-    Geometry                 geometry;
-    Material                 material;
-    Striker                  striker;
-    Solver::Parameters       sph;
-
-    explicit Case(const std::string &text)
-    {
-      CaseSettings::declare_parameters(prm);
-      Geometry::declare_parameters(prm);
-      Material::declare_parameters(prm);
-      Striker::declare_parameters(prm);
-      Solver::Parameters::declare_parameters(prm);
-      prm.parse_input_from_string(text);
-      settings.parse_parameters(prm);
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      striker.parse_parameters(prm, geometry.height());
-      sph.parse_parameters(prm);
-    }
-  };
-
-  /// Velocity Verlet as the driver does it, with the striker.
-  void
-  run(Solver &s, Striker &striker, const double t_end, const std::function<void(double)> &monitor,
-      const unsigned int max_steps = 1u << 30)
-  {
-    double t = 0.;
-    striker.begin_contact(s.critical_time_step());
-    s.compute_forces(0., &striker);
-    for (unsigned int step = 0; t < t_end && step < max_steps; ++step)
-      {
-        const double dt_crit = s.critical_time_step();
-        const double dt      = 0.3 * dt_crit;
-        s.kick(0.5 * dt, t);
-        striker.kick(0.5 * dt);
-        s.drift(dt);
-        striker.drift(dt);
-        striker.begin_contact(dt_crit);
-        s.compute_forces(dt, &striker);
-        s.kick(0.5 * dt, t + dt);
-        striker.kick(0.5 * dt);
-        t += dt;
-        ASSERT_EQ(s.fault(), "");
-        monitor(t);
-      }
-  }
+  using Case   = sph_test::Case<2>;
 
   /// A free steel plate 40 mm x 8 mm (plane stress, breadth 10 mm) struck
   /// at midspan by a round-nosed 50 g striker at 5 m/s.
@@ -117,7 +62,7 @@ namespace
     Solver s(cs.sph, cs.geometry, cs.material);
     s.setup();
     const double p0 = cs.striker.mass * cs.striker.velocity[1];
-    run(s, cs.striker, 30e-6, [](double) {});
+    sph_test::run(s, &cs.striker, 30e-6);
     // y components (downward negative): what the striker loses, the plate gains.
     const double lost   = p0 - cs.striker.mass * cs.striker.velocity[1];
     const double gained = s.momentum()[1];
@@ -144,13 +89,14 @@ namespace
     s.setup();
     const double E0 = cs.striker.initial_kinetic_energy();
     double       max_error = 0., max_visc = 0., min_vy = 0.;
-    run(s, cs.striker, 60e-6, [&](double) {
+    sph_test::run(s, &cs.striker, 60e-6, {}, [&](double) {
       const auto   e = s.energies();
       const double total = cs.striker.kinetic_energy() + cs.striker.contact_energy + e.kinetic +
                            e.internal + e.viscous + s.contact_energy() - e.external;
       max_error = std::max(max_error, std::abs(total - E0) / E0);
       max_visc  = std::max(max_visc, e.viscous / E0);
       min_vy    = std::max(min_vy, cs.striker.velocity[1]);
+      return true;
     });
     const auto e = s.energies();
     std::cout << "[energy] input " << E0 << " J; end: striker " << cs.striker.kinetic_energy()
@@ -187,7 +133,7 @@ namespace
         Solver s(cs.sph, cs.geometry, cs.material);
         s.setup();
         ASSERT_EQ(s.n_threads(), threads);
-        run(s, cs.striker, 1., [](double) {}, 400);
+        sph_test::run(s, &cs.striker, 1., {0.3, 400});
         std::vector<double> r;
         for (std::size_t i = 0; i < s.n_particles(); ++i)
           {

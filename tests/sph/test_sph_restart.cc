@@ -149,12 +149,15 @@ namespace
     Results<dim> uninterrupted, restarted;
   };
 
-  /// Run @p n_before steps, save to a stringstream, run @p n_after more
-  /// steps; load the checkpoint into a new solver of the same case and run
-  /// the same @p n_after steps from there.
+  /// Run @p n_before steps (with @p after_a_break: and on until a step in
+  /// which springs broke, the moment whose stencil updates are still
+  /// pending), save to a stringstream, run @p n_after more steps; load the
+  /// checkpoint into a new solver of the same case and run the same
+  /// @p n_after steps from there.
   template <int dim>
   RestartOutcome<dim>
-  restart(const std::string &text, const unsigned int n_before, const unsigned int n_after)
+  restart(const std::string &text, const unsigned int n_before, const unsigned int n_after,
+          const bool after_a_break = false)
   {
     const double C = 0.3;
     Case<dim>    cs(text);
@@ -169,6 +172,17 @@ namespace
         t = sph_test::step(a, &sa, t, C);
         EXPECT_EQ(a.fault(), "");
       }
+    if (after_a_break)
+      for (unsigned int n = 0;; ++n)
+        {
+          const std::size_t before = a.n_broken_springs();
+          t                        = sph_test::step(a, &sa, t, C);
+          if (a.n_broken_springs() > before)
+            break;
+          EXPECT_LT(n, n_after) << "no spring broke after step " << n_before;
+          if (n >= n_after)
+            break;
+        }
     std::stringstream checkpoint(std::ios::in | std::ios::out | std::ios::binary);
     a.save(checkpoint);
     const Striker     striker_at_save  = sa; // the driver checkpoints the striker itself
@@ -212,15 +226,16 @@ namespace
   }
 
   // -------------------------------------------------------------------
-  // Pseudo-spring: springs break before and after the save (so the broken
-  // list with its times, the per-particle counts, the spring factors and
-  // the cached reference weights of the changed stencils all cross the
+  // Pseudo-spring: springs break before, in the step just before, and
+  // after the save (so the broken list with its times, the per-particle
+  // counts, the spring factors, the cached reference weights and the
+  // pending stencil updates of the springs that just broke all cross the
   // checkpoint), particle contact of broken springs acts. Reference:
   // bitwise equality (the scheme is deterministic, SPHSolver docs).
   // -------------------------------------------------------------------
   TEST(SPHRestart, PseudoSpringWithBrokenSpringsContinuesBitwise)
   {
-    const auto r = restart<2>(notched_beam(""), 300, 300);
+    const auto r = restart<2>(notched_beam(""), 300, 300, true);
     std::cout << "[restart pseudo-spring] broken springs at the save " << r.broken_at_save
               << ", at the end " << r.uninterrupted.n_broken << " (restarted "
               << r.restarted.n_broken << "); checkpoint " << r.uninterrupted.checkpoint.size()

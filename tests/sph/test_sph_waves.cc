@@ -3,92 +3,22 @@
 // oscillating plate of Gray, Monaghan & Swift (2001), for the pseudo-spring
 // and the full-support neighbour sets.
 
-#include <deal.II/base/parameter_handler.h>
-
-#include <hybeam/core/case_settings.h>
-#include <hybeam/core/geometry.h>
-#include <hybeam/core/initial_velocity.h>
-#include <hybeam/core/material.h>
-#include <hybeam/core/striker.h>
 #include <hybeam/sph/sph_solver.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <functional>
 #include <iostream>
-#include <memory>
 #include <string>
+#include <vector>
+
+#include "sph_test_case.h"
 
 namespace
 {
   using namespace hybeam;
   using Solver = SPHSolver<2>;
-
-  /// A case built from .prm text, as the case reader would.
-  struct Case
-  {
-    dealii::ParameterHandler prm;
-    CaseSettings             settings;
-    Geometry                 geometry;
-    Material                 material;
-    Striker                  striker;
-    InitialVelocity          initial_velocity;
-    Solver::Parameters       sph;
-
-    explicit Case(const std::string &text)
-    {
-      CaseSettings::declare_parameters(prm);
-      Geometry::declare_parameters(prm);
-      Material::declare_parameters(prm);
-      Striker::declare_parameters(prm);
-      InitialVelocity::declare_parameters(prm);
-      Solver::Parameters::declare_parameters(prm);
-      prm.parse_input_from_string(text);
-      settings.parse_parameters(prm);
-      geometry.parse_parameters(prm);
-      material.parse_parameters(prm);
-      material.set_stress_state(settings.stress_state);
-      striker.parse_parameters(prm, geometry.height());
-      initial_velocity.parse_parameters(prm);
-      sph.parse_parameters(prm);
-    }
-  };
-
-  /// Velocity Verlet as the driver does it; @p monitor is called after
-  /// every step with the time (return false to stop).
-  double
-  run(Solver &s, Striker *striker, const double t_end, const double C,
-      const std::function<bool(double)> &monitor)
-  {
-    double t = 0.;
-    if (striker)
-      striker->begin_contact(s.critical_time_step());
-    s.compute_forces(0., striker);
-    while (t < t_end)
-      {
-        const double dt_crit = s.critical_time_step();
-        const double dt      = C * dt_crit;
-        s.kick(0.5 * dt, t);
-        if (striker)
-          striker->kick(0.5 * dt);
-        s.drift(dt);
-        if (striker)
-          {
-            striker->drift(dt);
-            striker->begin_contact(dt_crit);
-          }
-        s.compute_forces(dt, striker);
-        s.kick(0.5 * dt, t + dt);
-        if (striker)
-          striker->kick(0.5 * dt);
-        t += dt;
-        EXPECT_EQ(s.fault(), "");
-        if (!s.fault().empty() || !monitor(t))
-          break;
-      }
-    return t;
-  }
+  using Case   = sph_test::Case<2>;
 
   // -------------------------------------------------------------------
   // Elastic bar wave. Reference: 1D wave theory, a velocity step V0 at the
@@ -153,7 +83,7 @@ namespace
     const double plateau = -rho * c * V0;
     double       t_prev = 0., s_prev = 0., arrival = -1.;
     double       band_mean = 0.;
-    run(s, nullptr, 0.9 * 0.1 / c + 0.5 * d / c, 0.3, [&](double t) {
+    sph_test::run(s, nullptr, 0.9 * 0.1 / c + 0.5 * d / c, {0.3}, [&](double t) {
       const double sx = column_stress(x0 + d);
       if (arrival < 0. && sx <= 0.5 * plateau)
         arrival = t_prev + (0.5 * plateau - s_prev) / (sx - s_prev) * (t - t_prev);
@@ -259,7 +189,7 @@ namespace
       v_sign += s.velocity(i)[1];
     double       t_prev = 0., u_prev = 0., umax = 0.;
     std::vector<double> crossings;
-    run(s, nullptr, 0.2, 0.3, [&](double t) {
+    sph_test::run(s, nullptr, 0.2, {0.3}, [&](double t) {
       const double u = tip_uy() * (v_sign > 0 ? 1. : -1.);
       umax           = std::max(umax, std::abs(u));
       if (t > 0.02 && ((u_prev > 0. && u <= 0.) || (u_prev < 0. && u >= 0.)))

@@ -26,7 +26,8 @@ namespace hybeam
     {
       none,
       uniform,
-      cantilever_mode
+      cantilever_mode,
+      clamped_mode ///< first mode of a beam clamped at both supports
     };
     Profile              profile = Profile::none;
     dealii::Tensor<1, 3> uniform_velocity; ///< [m/s]

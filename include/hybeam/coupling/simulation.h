@@ -61,6 +61,8 @@ namespace hybeam
     unsigned int step = 0;
     EnergyReport fe, sph;
     double       striker_kinetic = 0., contact = 0., input = 0., balance_error = 0.;
+    /// Hybrid: work of the slaves' stress on the free-slave pairs (SPHSolver::slave_stress_work).
+    double       coupling = 0.;
     dealii::Tensor<1, 3> midspan_u, midspan_v;
   };
 

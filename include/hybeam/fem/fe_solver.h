@@ -127,6 +127,10 @@ namespace hybeam
     /// each rank (gathered over ranks; collective).
     std::vector<dealii::Point<dim>>
     eroded_cell_centres() const;
+    /// Per locally owned intact cell: its reference centre and its plastic
+    /// work sum_q w_p JxW [J] (for the energy partition by zone).
+    std::vector<std::pair<dealii::Point<dim>, double>>
+    cell_plastic_work() const;
     /// Time of the first erosion anywhere (infinity if none; collective).
     double
     first_erosion_time() const;
@@ -167,6 +171,28 @@ namespace hybeam
     {
       return mass;
     }
+    /**
+     * Add a layer of material of thickness @p depth (normal to the faces)
+     * on every boundary face with @p boundary_id, lumped at the face nodes
+     * with the face's Gauss-Lobatto (nodal) weights. The hybrid mode gives
+     * the FE the mass of the strip between a window face and the first
+     * free particles this way (docs/theory_coupling.md). Returns the added
+     * mass [kg] (all ranks).
+     */
+    double
+    add_boundary_layer_mass(unsigned int boundary_id, double depth);
+
+    /// Add a nodal force (local dof index) after compute_forces(): its
+    /// acceleration goes straight into the accelerations of this step (the
+    /// hybrid coupling scatters the SPH forces on the slaves this way, once
+    /// the FE stress of the step is known). Fixed and prescribed dofs keep
+    /// their velocities (kick() resets them).
+    void
+    add_force_to_acceleration(unsigned int local_dof, double value)
+    {
+      a.local_element(local_dof) += value * inv_mass.local_element(local_dof);
+    }
+
     /// Add a nodal force (global dof index, locally owned) for the next
     /// compute_forces().
     void

@@ -205,6 +205,21 @@ namespace hybeam
     {
       return hourglass_work_total;
     }
+    /**
+     * Hybrid runs: the work of the slaves' stress on the free-slave pairs,
+     * int sum_{free a, slave b} (P_b w_ba) . (v_a - v_b) dt [J]. The pair
+     * force of such a pair is P_a w_ab - P_b w_ba; its first term does the
+     * free particle's stress power, the second the slave's, which neither
+     * the SPH (slaves have no internal energy) nor the FE (its own stress
+     * works on its own gradient) keeps. Kinetic + internal energy of FE and
+     * SPH plus this work is what the master-slave coupling conserves
+     * (docs/theory_coupling.md).
+     */
+    double
+    slave_stress_work() const
+    {
+      return slave_work;
+    }
     /// Potential of the particle-particle contact penalty at the last step [J].
     double
     contact_energy() const
@@ -274,6 +289,12 @@ namespace hybeam
     kind(const std::size_t i) const
     {
       return static_cast<Kind>(kinds[i]);
+    }
+    /// Whether particle i is a wall particle of a clamp (SPH-only runs).
+    bool
+    wall(const std::size_t i) const
+    {
+      return is_wall[i] != 0;
     }
     /// Whether particle i carries the prescribed velocity of the velocity patch.
     bool
@@ -513,6 +534,7 @@ namespace hybeam
     double       eroded_plastic    = 0.;
     unsigned int n_lost            = 0;
     double       external_work     = 0.;
+    double       slave_work        = 0.; ///< see slave_stress_work()
     double       contact_potential = 0.;
     unsigned int n_rebuilds        = 0;
     bool         forces_computed   = false;

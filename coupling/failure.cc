@@ -1,0 +1,283 @@
+// The failure-mode classifier (issue 7, item 1): where failed material is,
+// zone by zone, and whether it cuts through the ligament. The rules are in
+// docs/studies.md, "Failure modes"; keep the two together.
+#include <hybeam/core/exceptions.h>
+#include <hybeam/coupling/failure.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace hybeam
+{
+  FailureZones::FailureZones(const Geometry &geometry, const Striker &striker)
+  {
+    const double H = geometry.height();
+    unsigned int k = 0;
+    for (unsigned int i = 0; i < geometry.notches.size(); ++i)
+      {
+        const Notch &n = geometry.notches[i];
+        if (n.face != Notch::Face::bottom && n.face != Notch::Face::top)
+          continue;
+        Zone z;
+        z.kind        = Kind::notch;
+        z.name        = "notch " + std::to_string(++k);
+        z.notch_index = i;
+        const double half = std::max(n.width, H);
+        z.x_min           = n.position - half;
+        z.x_max           = n.position + half;
+        z.y_min           = n.face == Notch::Face::bottom ? n.depth : 0.;
+        z.y_max           = n.face == Notch::Face::bottom ? H : H - n.depth;
+        list.push_back(z);
+      }
+    if (geometry.kind == Geometry::Kind::beam)
+      {
+        const double s = 0.5 * geometry.span;
+        if (geometry.left_clamped())
+          list.push_back({Kind::left_support, "left support", -s, -s + H, 0., H, 0});
+        if (geometry.right_clamped())
+          list.push_back({Kind::right_support, "right support", s - H, s, 0., H, 0});
+      }
+    if (striker.enabled)
+      {
+        const double half = striker.half_width + 0.5 * H;
+        list.push_back(
+          {Kind::under_striker, "under striker", striker.x0 - half, striker.x0 + half, 0., H, 0});
+      }
+    list.push_back(
+      {Kind::elsewhere, "elsewhere", geometry.x_min(), geometry.x_max(), 0., H, 0});
+  }
+
+  unsigned int
+  FailureZones::zone_of(const dealii::Point<2> &p) const
+  {
+    const double x = p[0];
+    for (unsigned int i = 0; i + 1 < list.size(); ++i)
+      {
+        const Zone &z = list[i];
+        switch (z.kind)
+          {
+            case Kind::notch:
+            case Kind::under_striker:
+              if (std::abs(x - 0.5 * (z.x_min + z.x_max)) < 0.5 * (z.x_max - z.x_min))
+                return i;
+              break;
+            case Kind::left_support: // [-span/2, -span/2 + H)
+              if (x >= z.x_min && x < z.x_max)
+                return i;
+              break;
+            case Kind::right_support: // (span/2 - H, span/2]
+              if (x > z.x_min && x <= z.x_max)
+                return i;
+              break;
+            case Kind::elsewhere:
+              break;
+          }
+      }
+    return list.size() - 1;
+  }
+
+  std::string
+  FailureZones::to_string(const Kind k)
+  {
+    switch (k)
+      {
+        case Kind::notch:
+          return "notch";
+        case Kind::left_support:
+          return "left support";
+        case Kind::right_support:
+          return "right support";
+        case Kind::under_striker:
+          return "under striker";
+        case Kind::elsewhere:
+          return "elsewhere";
+      }
+    return "?";
+  }
+
+  namespace
+  {
+    // Largest fraction of the zone's ligament bins that hold a failed point
+    // within one x window of width `window`, and the x extent of the
+    // failed points in that window. Points sorted by x; two pointers.
+    struct Coverage
+    {
+      double fraction = 0., x_min = 0., x_max = 0.;
+    };
+
+    Coverage
+    best_window_coverage(std::vector<dealii::Point<2>> pts,
+                         const FailureZones::Zone &     zone,
+                         const double                   resolution,
+                         const double                   window)
+    {
+      Coverage c;
+      if (pts.empty())
+        return c;
+      const double lig = zone.ligament();
+      const unsigned int n_bins =
+        std::max(1u, static_cast<unsigned int>(std::lround(lig / resolution)));
+      auto bin_of = [&](const dealii::Point<2> &p) {
+        const double s = lig > 0 ? (p[1] - zone.y_min) / lig : 0.;
+        const long   b = static_cast<long>(std::floor(s * n_bins));
+        return static_cast<unsigned int>(std::clamp<long>(b, 0, n_bins - 1));
+      };
+      std::sort(pts.begin(), pts.end(), [](const auto &a, const auto &b) {
+        return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
+      });
+      std::vector<unsigned int> count(n_bins, 0);
+      unsigned int              filled = 0, best = 0;
+      std::size_t               lo = 0;
+      for (std::size_t hi = 0; hi < pts.size(); ++hi)
+        {
+          if (count[bin_of(pts[hi])]++ == 0)
+            ++filled;
+          while (pts[hi][0] - pts[lo][0] > window)
+            if (--count[bin_of(pts[lo++])] == 0)
+              --filled;
+          if (filled > best)
+            {
+              best    = filled;
+              c.x_min = pts[lo][0];
+              c.x_max = pts[hi][0];
+            }
+        }
+      c.fraction = double(best) / n_bins;
+      return c;
+    }
+  } // namespace
+
+  FailureReport
+  classify_failure(const Geometry &       geometry,
+                   const Striker &        striker,
+                   const FailureEvidence &evidence)
+  {
+    HYBEAM_CHECK_INPUT(evidence.failed_points.empty() ||
+                         (evidence.resolution > 0 && std::isfinite(evidence.resolution)),
+                       "failure classifier: the resolution of the evidence is ",
+                       evidence.resolution,
+                       " m; allowed: a finite spacing > 0.");
+    const FailureZones zones(geometry, striker);
+    const double       H = geometry.height();
+    // A through-thickness path may wander along x; it must lie within one
+    // window of 2H (a 45-degree crack through the whole thickness fits).
+    const double window = std::max(2. * H, 2. * evidence.resolution);
+
+    std::vector<std::vector<dealii::Point<2>>> per_zone(zones.zones().size());
+    for (const auto &p : evidence.failed_points)
+      per_zone[zones.zone_of(p)].push_back(p);
+
+    FailureReport r;
+    r.n_failed_points = evidence.failed_points.size();
+    std::vector<Coverage> cov(per_zone.size());
+    for (unsigned int i = 0; i < per_zone.size(); ++i)
+      {
+        FailureReport::ZoneResult z;
+        z.zone              = zones.zones()[i];
+        z.n_points          = per_zone[i].size();
+        cov[i]              = best_window_coverage(per_zone[i], z.zone, evidence.resolution, window);
+        z.coverage          = cov[i].fraction;
+        z.crack_length      = z.coverage * z.zone.ligament();
+        // The small margin keeps 9 of 10 bins (exactly 0.9) through.
+        z.through_thickness = z.n_points > 0 && z.coverage >= through_thickness_coverage - 1e-12;
+        r.crack_length      = std::max(r.crack_length, z.crack_length);
+        r.through_crack     = r.through_crack || z.through_thickness;
+        r.zones.push_back(z);
+      }
+
+    // The mode: the first through-thickness zone kind in the order notch,
+    // support, under the striker, elsewhere; else a partial failure.
+    using Kind = FailureZones::Kind;
+    auto any = [&](auto pred) {
+      return std::any_of(r.zones.begin(), r.zones.end(), pred);
+    };
+    auto through_of = [&](std::initializer_list<Kind> kinds) {
+      return any([&](const FailureReport::ZoneResult &z) {
+        return z.through_thickness &&
+               std::find(kinds.begin(), kinds.end(), z.zone.kind) != kinds.end();
+      });
+    };
+    if (r.n_failed_points == 0)
+      r.mode = "none";
+    else if (through_of({Kind::notch}))
+      r.mode = "notch crack (through-thickness)";
+    else if (through_of({Kind::left_support, Kind::right_support}))
+      r.mode = "tearing at support";
+    else if (through_of({Kind::under_striker}))
+      r.mode = "punching under striker";
+    else if (through_of({Kind::elsewhere}))
+      r.mode = "through crack elsewhere";
+    else if (any([](const FailureReport::ZoneResult &z) {
+               return z.zone.kind == Kind::notch && z.n_points > 0;
+             }))
+      r.mode = "notch crack (partial)";
+    else
+      r.mode = "partial failure";
+
+    // Perforation: the nose passed below the bottom face, or the beam is
+    // separated under the striker (a through path within the striker band,
+    // or through paths on both sides of its axis) and the striker still
+    // moves down at the end (faster than 0.1% of its initial speed).
+    const bool passed = std::isfinite(evidence.striker_lowest_y) &&
+                        std::isfinite(evidence.beam_bottom_y) &&
+                        evidence.striker_lowest_y < evidence.beam_bottom_y;
+    bool separated = false;
+    if (striker.enabled)
+      {
+        const double band_lo = striker.x0 - striker.half_width - 0.5 * H;
+        const double band_hi = striker.x0 + striker.half_width + 0.5 * H;
+        bool         left = false, right = false;
+        for (unsigned int i = 0; i < r.zones.size(); ++i)
+          {
+            if (!r.zones[i].through_thickness)
+              continue;
+            const double lo = cov[i].x_min, hi = cov[i].x_max;
+            if (hi >= band_lo && lo <= band_hi)
+              separated = true;
+            left  = left || hi < striker.x0;
+            right = right || lo > striker.x0;
+          }
+        separated = separated || (left && right);
+      }
+    const double v0         = std::abs(evidence.striker_initial_vy);
+    const bool   moves_down = evidence.striker_final_vy < -1e-3 * v0 ||
+                            (v0 == 0. && evidence.striker_final_vy < 0.);
+    r.perforation = passed || (separated && moves_down);
+    return r;
+  }
+
+  std::string
+  failure_summary_json(const FailureReport &report, const std::string &indent)
+  {
+    auto num = [](const double x) {
+      std::ostringstream o;
+      o << std::setprecision(10);
+      if (std::isfinite(x))
+        o << x;
+      else
+        o << "null";
+      return o.str();
+    };
+    std::ostringstream j;
+    j << indent << "\"failure_mode\": \"" << report.mode << "\",\n"
+      << indent << "\"through_crack\": " << (report.through_crack ? "true" : "false") << ",\n"
+      << indent << "\"perforation\": " << (report.perforation ? "true" : "false") << ",\n"
+      << indent << "\"crack_length\": " << num(report.crack_length) << ",\n"
+      << indent << "\"failed_points\": " << report.n_failed_points << ",\n"
+      << indent << "\"failure_zones\": [";
+    for (unsigned int i = 0; i < report.zones.size(); ++i)
+      {
+        const auto &z = report.zones[i];
+        j << (i ? ",\n" : "\n") << indent << "  {\"name\": \"" << z.zone.name
+          << "\", \"x_min\": " << num(z.zone.x_min) << ", \"x_max\": " << num(z.zone.x_max)
+          << ", \"ligament\": " << num(z.zone.ligament()) << ", \"points\": " << z.n_points
+          << ", \"coverage\": " << num(z.coverage) << ", \"crack_length\": "
+          << num(z.crack_length) << ", \"through_thickness\": "
+          << (z.through_thickness ? "true" : "false") << "}";
+      }
+    j << "\n" << indent << "],\n";
+    return j.str();
+  }
+} // namespace hybeam

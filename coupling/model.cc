@@ -1,0 +1,436 @@
+#include <deal.II/base/utilities.h>
+
+#include <hybeam/core/binary_io.h>
+#include <hybeam/core/exceptions.h>
+#include <hybeam/coupling/model.h>
+#include <hybeam/fem/mesh.h>
+#include <hybeam/io/log.h>
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <ostream>
+#include <sstream>
+
+namespace hybeam
+{
+  using namespace dealii;
+
+  template <int dim>
+  Model<dim>::Model(ParameterHandler &prm, MPI_Comm c)
+    : comm(c)
+  {
+    settings.parse_parameters(prm);
+    geometry.parse_parameters(prm);
+    material.parse_parameters(prm);
+    material.set_stress_state(settings.stress_state);
+    jaw_material = material; // jaws: the same material as the beam
+    striker.parse_parameters(prm, geometry.height());
+    fe_params.parse_parameters(prm);
+    sph_params.parse_parameters(prm);
+    hybrid_params.parse_parameters(prm);
+    initial_velocity.parse_parameters(prm);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::setup(Log *log)
+  {
+    std::ostringstream info;
+    const Mode         mode    = settings.mode;
+    const bool         want_fe = mode != Mode::sph, want_sph = mode != Mode::fem;
+    const double       H       = geometry.height();
+    Striker *          s       = striker.enabled ? &striker : nullptr;
+    if (want_sph)
+      HYBEAM_CHECK_INPUT(Utilities::MPI::n_mpi_processes(comm) == 1,
+                         "mode = ",
+                         to_string(mode),
+                         " runs on one MPI rank in this version (started on ",
+                         Utilities::MPI::n_mpi_processes(comm),
+                         "); mode = fem runs on several. The SPH side uses the cores "
+                         "of one rank through threads (sph/threads).");
+
+    std::vector<Box2D> holes;
+    if (mode == Mode::hybrid)
+      {
+        overlap = hybrid_params.overlap_factor * sph_params.h_over_dx * sph_params.dx;
+        windows = hybrid_windows(hybrid_params, geometry, striker, sph_params.dx, overlap);
+        // The FE ends on the first column of slaves (half a lattice spacing
+        // outside the window): the free-slave springs then carry the
+        // material between the FE face and the free particles, and the
+        // force on those slaves acts on the FE face itself. With the face
+        // at the window edge the FE stress between the slaves and the face
+        // is unloaded, the slaves take that low stress, and the first free
+        // column localises strain (docs/theory_coupling.md).
+        const double ext = geometry.x_max() - geometry.x_min();
+        lattice_dx       = ext / std::max(1L, std::lround(ext / sph_params.dx));
+        for (const auto &w : windows)
+          holes.push_back({w.x0 - 0.5 * lattice_dx, w.x1 + 0.5 * lattice_dx, -H, 2. * H});
+        // Elements about 1-2 particle spacings in the overlap (PHYSICS.md
+        // §4): the node spacing (element size / degree) at most 2 dx.
+        const double fine = fe_params.mesh.fine_element_size > 0 ?
+                              fe_params.mesh.fine_element_size :
+                              H / fe_params.mesh.elements_through_thickness;
+        const double hy   = H / fe_params.mesh.elements_through_thickness;
+        const double node = std::max(fine, hy) / fe_params.degree;
+        HYBEAM_CHECK_INPUT(node <= 2. * sph_params.dx * (1. + 1e-9),
+                           "mode = hybrid: the FE node spacing in the overlap is ",
+                           node,
+                           " m (element size ",
+                           std::max(fine, hy),
+                           " m / degree ",
+                           fe_params.degree,
+                           "), more than 2 sph/particle spacing = ",
+                           2. * sph_params.dx,
+                           " m; allowed: at most 2 dx (set fem/elements through thickness to "
+                           "at least ",
+                           std::ceil(H / (2. * sph_params.dx * fe_params.degree) - 1e-9),
+                           " and fem/fine element size to at most ",
+                           2. * sph_params.dx * fe_params.degree,
+                           " m).");
+      }
+    if (want_fe)
+      {
+        fe = std::make_unique<FESolver<dim>>(comm, fe_params, geometry, material, jaw_material);
+        fe->setup(striker.x0, striker.half_width, holes);
+        if (mode == Mode::hybrid)
+          {
+            // The strip between the FE face and the window edge has no
+            // particle mass of its own (the slaves have none): the FE takes it.
+            const double m = fe->add_boundary_layer_mass(boundary_id::window, 0.5 * lattice_dx);
+            info << "hybrid: " << m << " kg of the strips between the FE faces and the "
+                 << "windows lumped at the FE face nodes\n";
+          }
+      }
+    if (want_sph)
+      {
+        sph = std::make_unique<SPHSolver<dim>>(sph_params, geometry, material);
+        std::vector<std::array<double, 4>> regions;
+        for (const auto &w : windows)
+          regions.push_back({{w.x0 - overlap, w.x1 + overlap, -H, 2. * H}});
+        sph->setup(regions);
+      }
+    if (mode == Mode::hybrid)
+      {
+        coupling = std::make_unique<OverlapCoupling<dim>>(*fe, *sph);
+        coupling->setup(windows);
+        info << "hybrid: SPH windows";
+        for (const auto &x : windows)
+          info << " [" << x.x0 << ", " << x.x1 << "]";
+        info << " m, overlap " << overlap << " m (" << hybrid_params.overlap_factor
+             << " h) on each side, " << coupling->n_slaves() << " slave particles\n";
+      }
+    if (initial_velocity.profile != InitialVelocity::Profile::none)
+      {
+        auto field = [&](const Point<3> &X) {
+          return initial_velocity.velocity(X, geometry, material);
+        };
+        if (fe)
+          fe->set_initial_velocity(field);
+        if (sph)
+          sph->set_initial_velocity(field);
+      }
+
+    // Both FE estimates are rounded to 6 digits: the power iteration sums
+    // in a partition-dependent order, and the time step must not depend on
+    // the number of MPI ranks.
+    auto round6 = [](const double x) {
+      if (!std::isfinite(x) || x <= 0.)
+        return x;
+      const double scale = std::pow(10., 5 - std::floor(std::log10(x)));
+      return std::round(x * scale) / scale;
+    };
+    if (fe)
+      dt_power = round6(fe->power_iteration_time_step());
+    // Initial accelerations (and the element estimate of the time step).
+    if (s)
+      striker.begin_contact(std::min({fe ? dt_power : 1e30,
+                                      fe ? fe->critical_time_step() : 1e30,
+                                      sph ? sph->critical_time_step() : 1e30}));
+    if (fe)
+      fe->compute_forces(0., s);
+    if (coupling)
+      {
+        coupling->gather();
+        coupling->set_slave_state();
+      }
+    if (sph)
+      sph->compute_forces(0., s);
+    if (coupling)
+      coupling->scatter(0.);
+    striker.force = Utilities::MPI::sum(striker.force, comm);
+    dt_contact    = sph ? sph->critical_time_step() : 1e30;
+    if (fe)
+      {
+        const double dt_nodal = fe->critical_time_step();
+        dt_contact            = std::min({dt_contact, dt_nodal, dt_power});
+        info << "FE mesh: " << fe->get_triangulation().n_global_active_cells() << " cells, "
+             << fe->get_dof_handler().n_dofs() << " dofs, Q" << fe_params.degree << ", "
+             << Utilities::MPI::n_mpi_processes(comm) << " rank(s); mass " << fe->total_mass()
+             << " kg\n"
+             << "FE time step: element estimate min(l_sub/c) = " << dt_nodal
+             << " s, power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power << " s\n";
+        fe_calibration = round6(std::min(1., dt_power / dt_nodal));
+        if (fe_calibration < 1.)
+          info << "note: the power-iteration limit is " << fe_calibration
+               << " of the element estimate; the FE time step estimate is scaled by it.\n";
+      }
+    if (sph)
+      info << "SPH: " << sph->n_particles() << " particles ("
+           << (coupling ? coupling->n_slaves() : 0) << " slaves), " << sph->n_springs()
+           << (sph_params.neighbours == SPHSolver<dim>::Neighbours::pseudo_spring ?
+                 " springs" :
+                 " pairs (full support)")
+           << ", dx = " << sph_params.dx << " m, h = " << sph->smoothing_length() << " m, "
+           << sph->n_threads() << " thread(s); mass " << sph->total_mass()
+           << " kg; time step min h/(c+|v|) = " << sph->critical_time_step() << " s\n";
+    info << "time step safety factor " << settings.time_step_safety_factor;
+    if (log)
+      *log << info.str() << std::endl;
+    input0 = (s ? striker.initial_kinetic_energy() : 0.) + fe_energies().kinetic +
+             sph_energies().kinetic;
+  }
+
+  template <int dim>
+  double
+  Model<dim>::time_step(std::string *limiter) const
+  {
+    const double C      = settings.time_step_safety_factor;
+    const double dt_fe  = fe ? C * fe_calibration * fe->critical_time_step() : 1e30;
+    const double dt_sph = sph ? C * sph->critical_time_step() : 1e30;
+    if (limiter)
+      *limiter = dt_fe <= dt_sph ? "fem" : "sph";
+    return std::min(dt_fe, dt_sph);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::step(const double dt, const double time)
+  {
+    // DESIGN.md "One time step": half-step velocities of FE nodes, free
+    // particles and striker; positions; FE material update, internal
+    // forces and contact; slaves gathered from the FE (position, velocity,
+    // and the stress of this step); SPH rates, material update, pair
+    // forces and contact; forces on slaves into the FE accelerations;
+    // second half-step.
+    Striker *s = striker.enabled ? &striker : nullptr;
+    if (fe)
+      fe->kick(0.5 * dt, time + 0.5 * dt);
+    if (sph)
+      sph->kick(0.5 * dt, time);
+    if (s)
+      {
+        s->kick(0.5 * dt);
+        s->drift(dt);
+        s->begin_contact(dt_contact);
+      }
+    if (fe)
+      fe->drift(dt);
+    if (sph)
+      sph->drift(dt);
+    if (fe)
+      fe->compute_forces(dt, s);
+    if (coupling)
+      {
+        coupling->gather();
+        coupling->set_slave_state();
+      }
+    if (sph)
+      sph->compute_forces(dt, s);
+    if (coupling)
+      coupling->scatter(dt);
+    if (s)
+      {
+        s->force          = Utilities::MPI::sum(s->force, comm);
+        s->contact_energy = Utilities::MPI::sum(s->contact_energy, comm);
+        s->kick(0.5 * dt);
+      }
+    if (fe)
+      fe->kick(0.5 * dt, time + dt);
+    if (sph)
+      sph->kick(0.5 * dt, time + dt);
+  }
+
+  template <int dim>
+  typename Model<dim>::Probe
+  Model<dim>::probe(const Point<3> &X)
+  {
+    Probe r;
+    if (fe)
+      {
+        const auto pv = fe->probe(X);
+        if (pv.found)
+          {
+            r.u      = pv.u;
+            r.v      = pv.v;
+            r.stress = pv.stress;
+            r.found  = true;
+            return r;
+          }
+      }
+    if (!sph)
+      return r;
+    constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
+    std::size_t           idx  = none;
+    bool                  cached = false;
+    for (const auto &c : sph_probe_cache)
+      if (c.first.distance(X) == 0.)
+        idx = c.second, cached = true;
+    if (!cached)
+      {
+        double best = 1e30;
+        for (std::size_t i = 0; i < sph->n_particles(); ++i)
+          {
+            if (sph->kind(i) == SPHSolver<dim>::Kind::fixed)
+              continue;
+            const Point<dim> P  = sph->reference_position(i);
+            double           d2 = 0.;
+            for (unsigned int d = 0; d < dim; ++d)
+              d2 += (P[d] - X[d]) * (P[d] - X[d]);
+            if (d2 < best)
+              best = d2, idx = i;
+          }
+        if (std::sqrt(best) > 1.5 * sph_params.dx)
+          idx = none;
+        sph_probe_cache.emplace_back(X, idx);
+      }
+    if (idx == none)
+      return r;
+    const auto u = sph->displacement(idx);
+    const auto v = sph->velocity(idx);
+    for (unsigned int d = 0; d < dim; ++d)
+      r.u[d] = u[d], r.v[d] = v[d];
+    const auto st = sph->state(idx).stress();
+    for (unsigned int a = 0; a < 3; ++a)
+      for (unsigned int b = 0; b < 3; ++b)
+        r.stress[a][b] = st[a][b];
+    r.found = true;
+    return r;
+  }
+
+  template <int dim>
+  EnergyReport
+  Model<dim>::fe_energies() const
+  {
+    return fe ? fe->energies() : EnergyReport();
+  }
+
+  template <int dim>
+  EnergyReport
+  Model<dim>::sph_energies() const
+  {
+    return sph ? sph->energies() : EnergyReport();
+  }
+
+  template <int dim>
+  double
+  Model<dim>::contact_energy() const
+  {
+    return (striker.enabled ? striker.contact_energy : 0.) + (sph ? sph->contact_energy() : 0.);
+  }
+
+  template <int dim>
+  std::pair<double, double>
+  Model<dim>::max_damage_and_plastic_strain() const
+  {
+    std::pair<double, double> dp = {0., 0.};
+    if (fe)
+      dp = fe->max_damage_and_plastic_strain();
+    if (sph)
+      {
+        dp.first  = std::max(dp.first, sph->max_damage());
+        dp.second = std::max(dp.second, sph->max_plastic_strain());
+      }
+    return dp;
+  }
+
+  template <int dim>
+  Tensor<1, dim>
+  Model<dim>::momentum() const
+  {
+    Tensor<1, dim> p;
+    if (fe)
+      {
+        const auto &dh  = fe->get_dof_handler();
+        const auto &fes = dh.get_fe();
+        const auto &m   = fe->lumped_mass();
+        const auto &v   = fe->velocity();
+        const auto &part = *fe->velocity().get_partitioner();
+        std::vector<types::global_dof_index> dofs(fes.n_dofs_per_cell());
+        std::vector<bool>                    seen(fe->n_local_dofs(), false);
+        for (const auto &cell : dh.active_cell_iterators())
+          if (cell->is_locally_owned())
+            {
+              cell->get_dof_indices(dofs);
+              for (unsigned int k = 0; k < dofs.size(); ++k)
+                if (part.in_local_range(dofs[k]))
+                  {
+                    const auto l = part.global_to_local(dofs[k]);
+                    if (seen[l])
+                      continue;
+                    seen[l] = true;
+                    p[fes.system_to_component_index(k).first] +=
+                      m.local_element(l) * v.local_element(l);
+                  }
+            }
+        p = Utilities::MPI::sum(p, comm);
+      }
+    if (sph)
+      p += sph->momentum();
+    if (striker.enabled)
+      for (unsigned int d = 0; d < dim; ++d)
+        p[d] += striker.mass * striker.velocity[d];
+    return p;
+  }
+
+  using binary::get;
+  using binary::put;
+
+  template <int dim>
+  void
+  Model<dim>::save(std::ostream &out) const
+  {
+    for (const double x : {dt_power, dt_contact, fe_calibration, input0, striker.contact_energy})
+      put(out, x);
+    put(out, striker.position);
+    put(out, striker.velocity);
+    put(out, striker.force);
+    if (fe)
+      fe->save(out);
+    if (sph)
+      sph->save(out);
+    if (coupling)
+      coupling->save(out);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::load(std::istream &in)
+  {
+    for (double *x : {&dt_power, &dt_contact, &fe_calibration, &input0, &striker.contact_energy})
+      get(in, *x);
+    get(in, striker.position);
+    get(in, striker.velocity);
+    get(in, striker.force);
+    if (fe)
+      fe->load(in);
+    if (sph)
+      sph->load(in);
+    if (coupling)
+      coupling->load(in);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::inject_nan()
+  {
+    if (fe)
+      fe->inject_nan();
+    else if (sph && sph->n_particles() > 0)
+      sph->set_velocity(0, sph->velocity(0) * std::numeric_limits<double>::quiet_NaN());
+  }
+
+  template class Model<2>;
+  template class Model<3>;
+} // namespace hybeam

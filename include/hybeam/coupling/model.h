@@ -1,0 +1,128 @@
+#pragma once
+
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/parameter_handler.h>
+#include <deal.II/base/point.h>
+#include <deal.II/base/tensor.h>
+
+#include <hybeam/core/case_settings.h>
+#include <hybeam/core/energy.h>
+#include <hybeam/core/geometry.h>
+#include <hybeam/core/initial_velocity.h>
+#include <hybeam/core/material.h>
+#include <hybeam/core/striker.h>
+#include <hybeam/coupling/overlap.h>
+#include <hybeam/fem/fe_solver.h>
+#include <hybeam/sph/sph_solver.h>
+
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hybeam
+{
+  class Log;
+
+  /**
+   * The discretisation of one case in any mode, and its time step
+   * (DESIGN.md "One time step"): the FE solver (modes fem, hybrid), the SPH
+   * solver (sph, hybrid), the overlap coupling (hybrid) and the striker.
+   * Simulation drives it and does the output; tests drive it directly.
+   *
+   * Use: construct from a ParameterHandler declared with
+   * declare_case_parameters(); setup(); then per step
+   * dt = min(time_step(), maximum); step(dt, t).
+   */
+  template <int dim>
+  class Model
+  {
+  public:
+    Model(dealii::ParameterHandler &prm, MPI_Comm comm = MPI_COMM_WORLD);
+
+    /// Build the solvers and the initial accelerations; describe them in
+    /// @p log (may be nullptr).
+    void
+    setup(Log *log = nullptr);
+
+    /// The global stable step: C times the smaller of the FE limit (element
+    /// estimate scaled by the power-iteration calibration) and the SPH
+    /// limit min h/(c+|v|). @p limiter: "fem" or "sph".
+    double
+    time_step(std::string *limiter = nullptr) const;
+
+    /// Advance FE, particles, slaves and striker from @p time by @p dt.
+    void
+    step(double dt, double time);
+
+    /// Displacement, velocity and stress at a reference point: from the FE
+    /// mesh if it holds the point, else from the nearest SPH particle
+    /// (within 1.5 dx).
+    struct Probe
+    {
+      dealii::Tensor<1, 3> u, v;
+      dealii::Tensor<2, 3> stress;
+      bool                 found = false;
+    };
+    Probe
+    probe(const dealii::Point<3> &reference_point);
+
+    EnergyReport
+    fe_energies() const;
+    EnergyReport
+    sph_energies() const;
+    /// Striker penalty potential plus SPH particle-contact potential [J].
+    double
+    contact_energy() const;
+    /// Kinetic energy of striker, nodes and particles at t = 0 [J].
+    double
+    initial_energy() const
+    {
+      return input0;
+    }
+    std::pair<double, double>
+    max_damage_and_plastic_strain() const;
+    /// Total linear momentum of FE nodes, free particles and striker [kg m/s].
+    dealii::Tensor<1, dim>
+    momentum() const;
+
+    void
+    save(std::ostream &out) const;
+    void
+    load(std::istream &in);
+    /// Test only: put a NaN into a velocity.
+    void
+    inject_nan();
+
+    CaseSettings                        settings;
+    Geometry                            geometry;
+    Material                            material, jaw_material;
+    Striker                             striker;
+    typename FESolver<dim>::Parameters  fe_params;
+    typename SPHSolver<dim>::Parameters sph_params;
+    HybridParameters                    hybrid_params;
+    InitialVelocity                     initial_velocity;
+
+    std::unique_ptr<FESolver<dim>>        fe;
+    std::unique_ptr<SPHSolver<dim>>       sph;
+    std::unique_ptr<OverlapCoupling<dim>> coupling;
+    std::vector<Window>                   windows;
+    double                                overlap = 0.; ///< overlap thickness [m]
+    double lattice_dx = 0.; ///< SPH lattice spacing along x (hybrid) [m]
+
+    double dt_power   = 0.; ///< FE power-iteration limit at t = 0 [s]
+    double dt_contact = 0.; ///< step estimate the striker penalty is built on [s]
+    /// min(1, power-iteration step / element estimate) at t = 0: scales the
+    /// element estimate so it never exceeds the measured stability limit.
+    double fe_calibration = 1.;
+
+  private:
+    MPI_Comm comm;
+    double   input0 = 0.;
+    std::vector<std::pair<dealii::Point<3>, std::size_t>> sph_probe_cache;
+  };
+
+  extern template class Model<2>;
+  extern template class Model<3>;
+} // namespace hybeam

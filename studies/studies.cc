@@ -1,0 +1,484 @@
+// The study commands (issue 7): ballistic-limit, sweep and compare. Each
+// runs the case as child processes of this executable (one per velocity,
+// sweep point or mode), keeps every run in its own folder, reuses completed
+// runs, and writes tables and plots. docs/studies.md is the user's view.
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/parameter_handler.h>
+
+#include <hybeam/core/exceptions.h>
+#include <hybeam/coupling/case.h>
+#include <hybeam/io/run_folder.h>
+
+#include "study_runner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace hybeam
+{
+  namespace studies
+  {
+    namespace
+    {
+      void
+      check_single_process()
+      {
+        HYBEAM_CHECK_INPUT(dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD) == 1,
+                           "the study commands run their cases as separate processes; start "
+                           "them without mpirun (found ",
+                           dealii::Utilities::MPI::n_mpi_processes(MPI_COMM_WORLD),
+                           " MPI ranks).");
+      }
+
+      std::string
+      join(const std::vector<std::string> &v, const std::string &sep)
+      {
+        std::string s;
+        for (std::size_t i = 0; i < v.size(); ++i)
+          s += (i ? sep : "") + v[i];
+        return s;
+      }
+
+      void
+      check_striker_enabled(const StudyContext &c, const std::vector<std::string> &overrides)
+      {
+        dealii::ParameterHandler prm;
+        declare_case_parameters(prm);
+        read_and_check_case(prm, c.options().case_file, overrides);
+        prm.enter_subsection("striker");
+        const bool enabled = prm.get_bool("enabled");
+        prm.leave_subsection();
+        HYBEAM_CHECK_INPUT(enabled,
+                           "ballistic-limit: striker/enabled = false in '",
+                           c.options().case_file,
+                           "'; the search varies striker/velocity, so the case needs a striker.");
+      }
+
+      // A folder-name-safe version of a text: letters, digits, '.', '+', '-'.
+      std::string
+      safe(const std::string &t)
+      {
+        std::string s;
+        for (const char ch : t)
+          s += (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '+' ||
+                ch == '-') ?
+                 ch :
+                 '_';
+        return s;
+      }
+    } // namespace
+
+    std::vector<std::string>
+    parameter_paths()
+    {
+      dealii::ParameterHandler prm;
+      declare_case_parameters(prm);
+      std::ostringstream text;
+      prm.print_parameters(text, dealii::ParameterHandler::OutputStyle::ShortPRM);
+      std::vector<std::string> paths, sections;
+      std::istringstream       in(text.str());
+      std::string              line;
+      while (std::getline(in, line))
+        {
+          const auto first = line.find_first_not_of(" \t");
+          if (first == std::string::npos)
+            continue;
+          line = line.substr(first);
+          if (line.rfind("subsection ", 0) == 0)
+            sections.push_back(line.substr(11));
+          else if (line == "end")
+            {
+              if (!sections.empty())
+                sections.pop_back();
+            }
+          else if (line.rfind("set ", 0) == 0)
+            {
+              std::string name = line.substr(4, line.find('=') - 4);
+              while (!name.empty() && name.back() == ' ')
+                name.pop_back();
+              std::string path;
+              for (const auto &s : sections)
+                path += s + "/";
+              paths.push_back(path + name);
+            }
+        }
+      return paths;
+    }
+
+    std::string
+    resolve_parameter_path(const std::string &key, const std::string &option)
+    {
+      const auto               paths = parameter_paths();
+      std::vector<std::string> matches;
+      for (const auto &p : paths)
+        {
+          if (p == key)
+            return p;
+          if (p.size() > key.size() && p.compare(p.size() - key.size(), key.size(), key) == 0 &&
+              p[p.size() - key.size() - 1] == '/')
+            matches.push_back(p);
+        }
+      HYBEAM_CHECK_INPUT(!matches.empty(),
+                         option,
+                         " '",
+                         key,
+                         "': there is no case parameter of that name; give its path "
+                         "section/subsection/entry, e.g. geometry/notch/depth (hybeam "
+                         "--print-parameters FILE.prm lists them all).");
+      HYBEAM_CHECK_INPUT(matches.size() == 1,
+                         option,
+                         " '",
+                         key,
+                         "' is ambiguous; it may be ",
+                         join(matches, ", "),
+                         ".");
+      return matches[0];
+    }
+
+    // ------------------------------------------------------------------
+    int
+    run_ballistic_limit(const StudyOptions &o, const BallisticLimitOptions &b, std::ostream &out)
+    {
+      check_single_process();
+      StudyContext context(o, out);
+      // The ends must be valid velocities of the case (and the search
+      // options consistent) before anything runs.
+      std::vector<SearchJob> searches;
+      searches.emplace_back(context.study_folder("-ballistic-limit"), "", o.overrides, b);
+      check_striker_enabled(context, o.overrides);
+      for (const auto &[v, option] : {std::pair{b.v_min, "--min"}, std::pair{b.v_max, "--max"}})
+        try
+          {
+            context.used_parameters(searches[0].spec(v).overrides);
+          }
+        catch (const InputError &e)
+          {
+            throw InputError(std::string(option) + " = " + num(v) +
+                             " m/s is not a velocity the case allows: " + e.what());
+          }
+
+      out << "ballistic-limit search of " << o.case_file << " between " << b.v_min << " and "
+          << b.v_max << " m/s, tolerance " << b.tol << " m/s, criterion " << to_string(b.criterion)
+          << ", " << context.n_jobs() << " job(s); runs in " << searches[0].folder << std::endl;
+      run_searches(searches, b, context);
+      std::string message;
+      const int   code = search_exit_code(searches[0], b, message);
+      if (code == exit_bad_input)
+        throw InputError(message);
+      if (code == exit_numerical_fault)
+        throw NumericalFault(message);
+      out << message << std::endl;
+      return code;
+    }
+
+    // ------------------------------------------------------------------
+    int
+    run_sweep(const StudyOptions &                                                 o,
+              const std::vector<std::pair<std::string, std::vector<std::string>>> &vary_in,
+              const BallisticLimitOptions *                                        ballistic,
+              std::ostream &                                                       out)
+    {
+      check_single_process();
+      HYBEAM_CHECK_INPUT(!vary_in.empty(),
+                         "hybeam sweep: give at least one --vary section/entry=v1,v2,...");
+      // Resolve the keys; no key twice; not the velocity in a velocity search.
+      std::vector<std::pair<std::string, std::vector<std::string>>> vary;
+      for (const auto &[key, values] : vary_in)
+        {
+          const std::string path = resolve_parameter_path(key, "--vary");
+          for (const auto &v : vary)
+            HYBEAM_CHECK_INPUT(v.first != path,
+                               "--vary '",
+                               key,
+                               "': ",
+                               path,
+                               " is varied twice; give all its values in one --vary.");
+          HYBEAM_CHECK_INPUT(!(ballistic && path == "striker/velocity"),
+                             "--vary '",
+                             key,
+                             "': with --ballistic-limit the search itself varies "
+                             "striker/velocity; vary something else.");
+          HYBEAM_CHECK_INPUT(!values.empty(), "--vary '", key, "' gives no values.");
+          vary.emplace_back(path, values);
+        }
+      StudyContext context(o, out);
+      const std::string root = context.study_folder("-sweep");
+
+      // Short column names: the entry name unless two keys share it.
+      std::vector<std::string> columns;
+      for (const auto &[path, values] : vary)
+        {
+          const std::string entry = path.substr(path.rfind('/') + 1);
+          bool              clash = false;
+          for (const auto &[p2, v2] : vary)
+            clash = clash || (p2 != path && p2.substr(p2.rfind('/') + 1) == entry);
+          columns.push_back(clash ? path : entry);
+        }
+
+      // The cross product, first key slowest.
+      struct SweepPoint
+      {
+        std::vector<std::string> values;
+        std::vector<std::string> overrides;
+        std::string              name;
+      };
+      std::vector<SweepPoint> points(1);
+      for (const auto &[path, values] : vary)
+        {
+          std::vector<SweepPoint> next;
+          for (const auto &p : points)
+            for (const auto &v : values)
+              {
+                SweepPoint q = p;
+                q.values.push_back(v);
+                q.overrides.push_back(path + "=" + v);
+                next.push_back(q);
+              }
+          points = next;
+        }
+      std::set<std::string> names;
+      for (std::size_t i = 0; i < points.size(); ++i)
+        {
+          std::string n;
+          for (std::size_t k = 0; k < vary.size(); ++k)
+            n += (k ? "_" : "") + safe(columns[k]) + "=" + safe(points[i].values[k]);
+          if (names.count(n))
+            n += "_p" + std::to_string(i);
+          names.insert(n);
+          points[i].name = n;
+          std::vector<std::string> all = o.overrides;
+          all.insert(all.end(), points[i].overrides.begin(), points[i].overrides.end());
+          points[i].overrides = all;
+          // Every point must be a valid case before anything runs.
+          try
+            {
+              if (ballistic)
+                for (const double v : {ballistic->v_min, ballistic->v_max})
+                  {
+                    SearchJob probe(root, "", all, *ballistic);
+                    context.used_parameters(probe.spec(v).overrides);
+                  }
+              else
+                context.used_parameters(all);
+            }
+          catch (const InputError &e)
+            {
+              throw InputError("sweep point " + n + ": " + e.what());
+            }
+        }
+      out << "sweep of " << o.case_file << ": " << points.size() << " point(s)"
+          << (ballistic ? ", a ballistic-limit search each" : "") << ", " << context.n_jobs()
+          << " job(s); results in " << root << std::endl;
+
+      std::ostringstream csv;
+      std::vector<std::string> header = {"point"};
+      for (std::size_t k = 0; k < vary.size(); ++k)
+        header.push_back(vary[k].first);
+      int worst = exit_ok;
+      std::string messages;
+      if (ballistic)
+        {
+          std::vector<SearchJob> searches;
+          for (const auto &p : points)
+            searches.emplace_back((fs::path(root) / p.name).string(), p.name + "/", p.overrides,
+                                  *ballistic);
+          for (const auto &p : points)
+            check_striker_enabled(context, p.overrides);
+          run_searches(searches, *ballistic, context);
+          for (const auto &h : {"state", "v_low [m/s]", "v_high [m/s]", "critical_velocity [m/s]",
+                                "runs", "message"})
+            header.push_back(h);
+          csv << csv_line(header);
+          for (std::size_t i = 0; i < points.size(); ++i)
+            {
+              const auto &       s = searches[i];
+              std::string        message;
+              const int          code = search_exit_code(s, *ballistic, message);
+              const bool         ok   = s.search.state() == BracketSearch::State::converged;
+              std::vector<std::string> row = {points[i].name};
+              row.insert(row.end(), points[i].values.begin(), points[i].values.end());
+              row.push_back(BracketSearch::to_string(s.search.state()));
+              row.push_back(ok ? num(s.search.low()) : "");
+              row.push_back(ok ? num(s.search.high()) : "");
+              row.push_back(ok ? num(s.search.critical()) : "");
+              row.push_back(std::to_string(s.runs.size()));
+              row.push_back(message);
+              csv << csv_line(row);
+              out << message << std::endl;
+              if (code != exit_ok)
+                messages += (messages.empty() ? "" : " ") + message;
+              worst = std::max(worst, code);
+            }
+        }
+      else
+        {
+          std::vector<RunSpec> specs;
+          for (const auto &p : points)
+            specs.push_back({root, p.name, p.overrides});
+          const auto records = context.run(specs);
+          for (const auto &h :
+               {"run", "failure_mode", "through_crack", "perforation", "crack_length [m]",
+                "final_midspan_deflection [m]", "peak_midspan_deflection [m]",
+                "peak_contact_force [N]", "striker_final_velocity [m/s]", "max_plastic_strain",
+                "eroded_cells", "energy_balance_error", "wall_time [s]", "folder"})
+            header.push_back(h);
+          csv << csv_line(header);
+          for (std::size_t i = 0; i < points.size(); ++i)
+            {
+              const RunRecord &r = records[i];
+              const Summary    empty = Summary::parse("{}", "empty");
+              const Summary &  sm    = r.summary ? *r.summary : empty;
+              std::string      mode  = sm.text("failure_mode"), through, perf;
+              double           crack = sm.number("crack_length");
+              if (r.completed())
+                {
+                  const Outcome ot = outcome_of(sm, Criterion::through_crack, r.spec.folder());
+                  const Outcome op = outcome_of(sm, Criterion::perforation, r.spec.folder());
+                  mode             = ot.failure_mode + (ot.interim && ot.known ? " [interim]" : "");
+                  through          = !ot.known ? "" : ot.fails ? "true" : "false";
+                  perf             = !op.known ? "" : op.fails ? "true" : "false";
+                  crack            = ot.crack_length;
+                }
+              std::vector<std::string> row = {points[i].name};
+              row.insert(row.end(), points[i].values.begin(), points[i].values.end());
+              for (const auto &x :
+                   {r.describe(), mode, through, perf, num(crack),
+                    num(sm.number("final_midspan_deflection")),
+                    num(sm.number("peak_midspan_deflection")), num(sm.number("peak_contact_force")),
+                    num(sm.number("striker_velocity")), num(sm.number("max_plastic_strain")),
+                    num(sm.number("eroded_cells")), num(sm.number("energy/balance_error")),
+                    num(r.wall_time), r.spec.folder()})
+                row.push_back(x);
+              csv << csv_line(row);
+              if (!r.completed())
+                {
+                  const int code = (r.exit_code >= 1 && r.exit_code <= 4) ? r.exit_code :
+                                                                             exit_internal_error;
+                  worst = std::max(worst, code);
+                  messages += (messages.empty() ? "" : " ") + points[i].name + ": " + r.describe() + ".";
+                }
+            }
+        }
+      fs::create_directories(root);
+      const std::string table = (fs::path(root) / "sweep.csv").string();
+      write_file_atomically(table, csv.str());
+      out << "wrote " << table << std::endl;
+      std::vector<std::string> keys;
+      for (const auto &v : vary)
+        keys.push_back(v.first);
+      const std::vector<std::string> plot_args = {
+        "sweep",      table, root, "--params", join(keys, ","), "--quantity",
+        ballistic ? "critical_velocity" : "final_midspan_deflection"};
+      context.plot(plot_args, (fs::path(root) / "plots_output.txt").string());
+      if (worst == exit_bad_input)
+        throw InputError("sweep finished, but not every point has a result: " + messages);
+      if (worst == exit_numerical_fault)
+        throw NumericalFault("sweep finished, but not every point has a result: " + messages);
+      if (worst != exit_ok)
+        out << "hybeam sweep: not every point has a result: " << messages << std::endl;
+      return worst;
+    }
+
+    // ------------------------------------------------------------------
+    int
+    run_compare(const StudyOptions &o, const std::vector<std::string> &modes, std::ostream &out)
+    {
+      check_single_process();
+      HYBEAM_CHECK_INPUT(!modes.empty(), "--modes: give at least one of fem, sph, hybrid.");
+      std::set<std::string> seen;
+      for (const auto &m : modes)
+        {
+          HYBEAM_CHECK_INPUT(m == "fem" || m == "sph" || m == "hybrid",
+                             "--modes: '",
+                             m,
+                             "' is not a mode; allowed: fem, sph, hybrid (comma separated).");
+          HYBEAM_CHECK_INPUT(seen.insert(m).second, "--modes: '", m, "' is given twice.");
+        }
+      StudyContext      context(o, out);
+      const std::string root = context.study_folder("-compare");
+      std::vector<RunSpec> specs;
+      for (const auto &m : modes)
+        {
+          RunSpec s{root, m, o.overrides};
+          s.overrides.push_back("mode=" + m);
+          context.used_parameters(s.overrides); // each mode's case must be valid
+          specs.push_back(s);
+        }
+      out << "compare " << o.case_file << " in mode(s) " << join(modes, ", ") << ", "
+          << context.n_jobs() << " job(s); runs in " << root << std::endl;
+      const auto records = context.run(specs);
+
+      std::ostringstream md;
+      md << "# " << context.case_name() << ": comparison of modes\n\n"
+         << "Case `" << o.case_file << "`"
+         << (o.overrides.empty() ? std::string() : ", overrides `" + join(o.overrides, "`, `") + "`")
+         << ". Each mode ran in `" << root << "/<mode>/`; the numbers are those of its "
+         << "`summary.json` (SI units, 6 significant digits).\n\n"
+         << "| mode | status | wall time [s] | steps | final midspan deflection [m] | "
+            "peak contact force [N] | max plastic strain [-] | failure mode | "
+            "energy balance error [-] |\n"
+         << "|---|---|---|---|---|---|---|---|---|\n";
+      std::vector<std::string> plot_args = {"compare", root};
+      int                      worst     = exit_ok;
+      for (const auto &r : records)
+        {
+          const std::string mode = r.spec.name;
+          std::string status = r.describe();
+          for (auto &c : status)
+            if (c == '|' || c == '\n')
+              c = ' ';
+          if (!r.completed())
+            {
+              md << "| " << mode << " | failed: " << status << " | - | - | - | - | - | - | - |\n";
+              worst = std::max(worst, (r.exit_code >= 1 && r.exit_code <= 4) ? r.exit_code :
+                                                                                exit_internal_error);
+              continue;
+            }
+          const Summary &s  = *r.summary;
+          const Outcome  ot = outcome_of(s, Criterion::through_crack, r.spec.folder());
+          md << "| " << mode << " | " << status << " | " << short_num(s.number("wall_time"))
+             << " | " << short_num(s.number("steps")) << " | "
+             << short_num(s.number("final_midspan_deflection")) << " | "
+             << short_num(s.number("peak_contact_force")) << " | "
+             << short_num(s.number("max_plastic_strain")) << " | " << ot.failure_mode
+             << (ot.interim && ot.known ? " (interim rule)" : "") << " | "
+             << short_num(s.number("energy/balance_error")) << " |\n";
+          plot_args.push_back(mode + "=" + r.spec.folder());
+        }
+      md << "\nThe failure mode comes from the failure classifier (docs/studies.md); "
+            "\"(interim rule)\" marks a summary without the classifier's keys, judged from "
+            "the eroded region.\n";
+      const bool any_completed = plot_args.size() > 2;
+      bool       plotted       = false;
+      if (any_completed)
+        plotted = context.plot(plot_args, (fs::path(root) / "plots_output.txt").string());
+      md << "\n## Histories\n\n";
+      if (plotted)
+        for (const auto &[file, what] :
+             std::vector<std::pair<std::string, std::string>>{
+               {"compare_deflection.png", "Midspan deflection"},
+               {"compare_striker_velocity.png", "Striker velocity"},
+               {"compare_contact_force.png", "Contact force"},
+               {"compare_energies.png", "Energies"}})
+          md << "### " << what << "\n\n![" << what << "](" << file << ")\n\n";
+      else
+        md << "Plots skipped (no completed run, or /usr/bin/python3 with matplotlib is "
+              "missing); the histories are in each run's history.csv.\n";
+      fs::create_directories(root);
+      const std::string report = (fs::path(root) / "report.md").string();
+      write_file_atomically(report, md.str());
+      out << "wrote " << report << std::endl;
+      if (worst != exit_ok)
+        out << "hybeam compare: not every mode completed; the report shows which and why"
+            << std::endl;
+      return worst;
+    }
+  } // namespace studies
+} // namespace hybeam

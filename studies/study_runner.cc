@@ -1,0 +1,659 @@
+#include <deal.II/base/parameter_handler.h>
+
+#include <hybeam/core/exceptions.h>
+#include <hybeam/core/parameters.h>
+#include <hybeam/coupling/case.h>
+#include <hybeam/io/run_folder.h>
+
+#include "study_runner.h"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace hybeam
+{
+  namespace studies
+  {
+    std::string
+    RunSpec::folder() const
+    {
+      return (fs::path(output_root) / name).string();
+    }
+
+    std::string
+    RunRecord::describe() const
+    {
+      if (completed())
+        return cached ? "completed (earlier run)" : "completed";
+      std::ostringstream s;
+      if (term_signal != 0)
+        s << "killed by signal " << term_signal;
+      else if (exit_code != 0)
+        s << "exit " << exit_code;
+      else
+        s << "exit 0 but summary status '" << status << "'";
+      if (!message.empty())
+        s << ": " << message;
+      return s.str();
+    }
+
+    std::string
+    num(const double x)
+    {
+      if (!std::isfinite(x))
+        return "";
+      std::ostringstream s;
+      s << std::setprecision(10) << x;
+      return s.str();
+    }
+
+    std::string
+    short_num(const double x)
+    {
+      if (!std::isfinite(x))
+        return "-";
+      std::ostringstream s;
+      s << std::setprecision(6) << x;
+      return s.str();
+    }
+
+    std::string
+    csv_line(const std::vector<std::string> &fields)
+    {
+      std::string line;
+      for (unsigned int i = 0; i < fields.size(); ++i)
+        {
+          const std::string &f = fields[i];
+          if (i)
+            line += ',';
+          if (f.find_first_of(",\"\n") != std::string::npos)
+            {
+              line += '"';
+              for (const char c : f)
+                line += (c == '"') ? std::string("\"\"") : std::string(1, c);
+              line += '"';
+            }
+          else
+            line += f;
+        }
+      return line + "\n";
+    }
+
+    namespace
+    {
+      std::string
+      read_text(const std::string &file)
+      {
+        std::ifstream in(file, std::ios::binary);
+        if (!in.good())
+          return "";
+        std::ostringstream s;
+        s << in.rdbuf();
+        return s.str();
+      }
+
+      // Thread counts do not change results (sph/threads: the thread pool
+      // is deterministic), so they do not invalidate a cached run.
+      std::string
+      without_thread_entries(const std::string &text)
+      {
+        std::istringstream in(text);
+        std::string        line, out;
+        while (std::getline(in, line))
+          {
+            const auto first = line.find_first_not_of(" \t");
+            if (first != std::string::npos && line.compare(first, 12, "set threads ") == 0)
+              continue;
+            out += line + '\n';
+          }
+        return out;
+      }
+
+      bool
+      user_sets(const std::vector<std::string> &overrides, const std::string &path)
+      {
+        for (const auto &o : overrides)
+          if (o.rfind(path + "=", 0) == 0)
+            return true;
+        return false;
+      }
+    } // namespace
+
+    StudyContext::StudyContext(const StudyOptions &options, std::ostream &out)
+      : opts(options)
+      , stream(out)
+      , exe(self_executable())
+      , pool(options.jobs == 0 ? available_cores() : options.jobs,
+             std::max(1u, available_cores() / (options.jobs == 0 ? available_cores() : options.jobs)))
+    {
+      install_stop_handlers();
+      // Checks the case and the --set overrides before anything runs.
+      dealii::ParameterHandler prm;
+      declare_case_parameters(prm);
+      read_and_check_case(prm, opts.case_file, opts.overrides);
+      prm.enter_subsection("run");
+      name = prm.get("name");
+      prm.leave_subsection();
+      if (name.empty())
+        name = RunFolder::case_name_from_file(opts.case_file);
+      // Each child may use cores / jobs threads, unless the user chose.
+      const unsigned int threads = std::max(1u, available_cores() / pool.n_jobs());
+      if (!user_sets(opts.overrides, "sph/threads"))
+        thread_overrides.push_back("sph/threads=" + std::to_string(threads));
+    }
+
+    std::string
+    StudyContext::study_folder(const std::string &suffix) const
+    {
+      return (fs::path(opts.output_root) / (name + suffix)).string();
+    }
+
+    std::string
+    StudyContext::used_parameters(const std::vector<std::string> &overrides) const
+    {
+      dealii::ParameterHandler prm;
+      declare_case_parameters(prm);
+      read_and_check_case(prm, opts.case_file, overrides);
+      std::ostringstream used;
+      prm.print_parameters(used, dealii::ParameterHandler::OutputStyle::PRM);
+      return used.str();
+    }
+
+    std::vector<std::string>
+    StudyContext::child_overrides(const RunSpec &spec) const
+    {
+      std::vector<std::string> all = spec.overrides;
+      all.insert(all.end(), thread_overrides.begin(), thread_overrides.end());
+      all.push_back("run/name=" + spec.name);
+      return all;
+    }
+
+    std::optional<RunRecord>
+    StudyContext::cached(const RunSpec &spec, const bool quiet) const
+    {
+      if (opts.rerun)
+        return {};
+      const fs::path  folder = spec.folder();
+      std::error_code ec;
+      if (!fs::exists(folder / "summary.json", ec))
+        return {};
+      std::optional<Summary> s;
+      try
+        {
+          s = Summary::read((folder / "summary.json").string());
+        }
+      catch (const InputError &)
+        {
+          return {}; // half-written or damaged: run again
+        }
+      if (s->text("status") != "completed")
+        return {};
+      const std::string have = read_text((folder / "used_parameters.prm").string());
+      if (without_thread_entries(have) !=
+          without_thread_entries(used_parameters(child_overrides(spec))))
+        {
+          if (!quiet)
+            stream << spec.name << ": the completed run in " << folder.string()
+                 << " has other parameters (the case or --set changed); running it again"
+                 << std::endl;
+          return {};
+        }
+      RunRecord r;
+      r.spec      = spec;
+      r.cached    = true;
+      r.exit_code = 0;
+      r.status    = "completed";
+      r.wall_time = s->number("wall_time");
+      r.summary   = s;
+      return r;
+    }
+
+    std::vector<RunRecord>
+    StudyContext::run(const std::vector<RunSpec> &specs)
+    {
+      std::vector<RunRecord>   records(specs.size());
+      std::vector<ChildJob>    jobs;
+      std::vector<std::size_t> job_of;
+      for (std::size_t i = 0; i < specs.size(); ++i)
+        {
+          const RunSpec &spec = specs[i];
+          if (auto c = cached(spec))
+            {
+              records[i] = *c;
+              stream << spec.name << ": completed earlier in " << spec.folder()
+                     << ", not rerun" << std::endl;
+              continue;
+            }
+          records[i].spec = spec;
+          ChildJob job;
+          job.args = {exe, opts.case_file, "--output", spec.output_root, "--quiet",
+                      "--overwrite"};
+          for (const auto &o : child_overrides(spec))
+            {
+              job.args.push_back("--set");
+              job.args.push_back(o);
+            }
+          job.output_file = (fs::path(spec.folder()) / "study_output.txt").string();
+          jobs.push_back(job);
+          job_of.push_back(i);
+        }
+      if (jobs.empty())
+        return records;
+      pool.run(
+        jobs,
+        [&](const std::size_t j) {
+          stream << specs[job_of[j]].name << ": started" << std::endl;
+        },
+        [&](const std::size_t j, const ChildResult &c) {
+          RunRecord &r  = records[job_of[j]];
+          r.exit_code   = c.exit_code;
+          r.term_signal = c.term_signal;
+          r.message     = c.message;
+          r.wall_time   = c.wall_time;
+          const std::string file = (fs::path(r.spec.folder()) / "summary.json").string();
+          std::error_code   ec;
+          r.status = "no summary";
+          if (fs::exists(file, ec))
+            try
+              {
+                r.summary = Summary::read(file);
+                r.status  = r.summary->text("status", "no status");
+              }
+            catch (const InputError &e)
+              {
+                r.status = "unreadable summary";
+              }
+          stream << r.spec.name << ": " << r.describe() << " (" << short_num(c.wall_time)
+                 << " s)" << std::endl;
+        });
+      return records;
+    }
+
+    bool
+    StudyContext::plot(const std::vector<std::string> &args, const std::string &log_file) const
+    {
+      const char *py_env     = std::getenv("HYBEAM_PYTHON");
+      const char *script_env = std::getenv("HYBEAM_PLOTS_SCRIPT");
+      const std::string python = py_env ? py_env : "/usr/bin/python3";
+      const std::string script =
+        script_env ? script_env : std::string(HYBEAM_SOURCE_DIR) + "/scripts/plots.py";
+      std::error_code ec;
+      if (!fs::exists(python, ec))
+        {
+          stream << "plots skipped: " << python
+                 << " is missing (install Debian's python3-matplotlib); the tables are written"
+                 << std::endl;
+          return false;
+        }
+      if (!fs::exists(script, ec))
+        {
+          stream << "plots skipped: the plot script " << script
+                 << " is missing (set HYBEAM_PLOTS_SCRIPT); the tables are written" << std::endl;
+          return false;
+        }
+      ChildJob job;
+      job.args = {python, script};
+      job.args.insert(job.args.end(), args.begin(), args.end());
+      job.output_file = log_file;
+      ProcessPool one(1, 1);
+      const auto  r = one.run({job});
+      if (r[0].exit_code != 0)
+        {
+          stream << "plots skipped: " << (r[0].message.empty() ? "the plot script failed" : r[0].message)
+                 << " (see " << log_file << "); the tables are written" << std::endl;
+          return false;
+        }
+      std::ifstream in(log_file);
+      std::string   line;
+      while (std::getline(in, line))
+        if (line.rfind("wrote ", 0) == 0)
+          stream << "plot: " << line.substr(6) << std::endl;
+      return true;
+    }
+
+    // ------------------------------------------------------------------
+    SearchJob::SearchJob(const std::string &             folder_,
+                         const std::string &             label_,
+                         const std::vector<std::string> &overrides_,
+                         const BallisticLimitOptions &   b)
+      : folder(folder_)
+      , label(label_)
+      , overrides(overrides_)
+      , search(b.v_min, b.v_max, b.tol)
+    {}
+
+    RunSpec
+    SearchJob::spec(const double v) const
+    {
+      RunSpec s;
+      s.output_root = folder;
+      s.name        = "v_" + search.grid().format(v);
+      s.overrides   = overrides;
+      s.overrides.push_back("striker/velocity=" + search.grid().format(v));
+      return s;
+    }
+
+    namespace
+    {
+      BracketSearch::Result
+      result_of(const RunRecord &r, const BallisticLimitOptions &b, Outcome *outcome = nullptr)
+      {
+        if (!r.completed())
+          return BracketSearch::Result::error;
+        const Outcome o = outcome_of(*r.summary, b.criterion, r.spec.folder());
+        HYBEAM_CHECK_INPUT(o.known,
+                           "the run in ",
+                           r.spec.folder(),
+                           " (mode ",
+                           r.summary->text("mode"),
+                           ") has no '",
+                           summary_key(b.criterion),
+                           "' in its summary.json, and the interim rule judges FE erosion "
+                           "only; this search needs a build whose summary.json carries the "
+                           "failure classifier's keys, or mode = fem.");
+        if (outcome)
+          *outcome = o;
+        return o.fails ? BracketSearch::Result::fails : BracketSearch::Result::holds;
+      }
+
+      // Completed runs already in the search folder, at grid velocities
+      // inside [min, max]: their results are known without running.
+      void
+      absorb_earlier_runs(SearchJob &s, const BallisticLimitOptions &b, StudyContext &context)
+      {
+        std::error_code ec;
+        if (!fs::is_directory(s.folder, ec))
+          return;
+        std::vector<std::string> names;
+        for (const auto &e : fs::directory_iterator(s.folder, ec))
+          if (e.is_directory() && e.path().filename().string().rfind("v_", 0) == 0)
+            names.push_back(e.path().filename().string());
+        std::sort(names.begin(), names.end());
+        for (const auto &n : names)
+          {
+            char *       end = nullptr;
+            const double v   = std::strtod(n.c_str() + 2, &end);
+            if (!end || *end != '\0' || v < b.v_min || v > b.v_max ||
+                "v_" + s.search.grid().format(v) != n)
+              continue;
+            const auto c = context.cached(s.spec(v), /*quiet=*/true);
+            if (!c)
+              continue;
+            s.runs[s.search.grid().round(v)] = *c;
+            s.search.add_result(v, result_of(*c, b));
+            context.out() << s.label << n << ": completed earlier, not rerun" << std::endl;
+          }
+      }
+    } // namespace
+
+    void
+    run_searches(std::vector<SearchJob> &searches, const BallisticLimitOptions &b,
+                 StudyContext &context)
+    {
+      for (auto &s : searches)
+        absorb_earlier_runs(s, b, context);
+      try
+        {
+          while (true)
+            {
+              unsigned int n_active = 0;
+              for (const auto &s : searches)
+                n_active += s.search.finished() ? 0 : 1;
+              if (n_active == 0)
+                break;
+              throw_if_stop_requested();
+              const unsigned int k = std::max(1u, context.n_jobs() / n_active);
+              std::vector<RunSpec>                   specs;
+              std::vector<std::pair<std::size_t, double>> owner;
+              for (std::size_t i = 0; i < searches.size(); ++i)
+                {
+                  auto &s = searches[i];
+                  if (s.search.finished())
+                    continue;
+                  for (const double v : s.search.next(k))
+                    {
+                      specs.push_back(s.spec(v));
+                      owner.emplace_back(i, v);
+                    }
+                }
+              if (specs.empty())
+                continue; // next() finished a search (grid too coarse to split)
+              const auto records = context.run(specs);
+              for (std::size_t j = 0; j < records.size(); ++j)
+                {
+                  auto &s = searches[owner[j].first];
+                  s.runs[owner[j].second] = records[j];
+                  s.search.add_result(owner[j].second, result_of(records[j], b));
+                }
+              for (auto &s : searches)
+                if (!s.search.finished())
+                  context.out() << s.label << "bracket [" << s.search.grid().format(s.search.low())
+                                << ", " << s.search.grid().format(s.search.high()) << "] m/s"
+                                << std::endl;
+            }
+        }
+      catch (const Interrupted &)
+        {
+          for (const auto &s : searches)
+            write_search_tables(s, b, context, false);
+          throw;
+        }
+      for (const auto &s : searches)
+        write_search_tables(s, b, context, true);
+    }
+
+    namespace
+    {
+      void
+      h5_check(const bool ok, const std::string &file, const std::string &what)
+      {
+        HYBEAM_CHECK_INPUT(ok, "writing '", file, "' failed (", what, ").");
+      }
+
+      void
+      h5_string_attribute(const hid_t obj, const std::string &name, const std::string &value,
+                          const std::string &file)
+      {
+        const std::string v     = value.empty() ? " " : value;
+        const hid_t       type  = H5Tcopy(H5T_C_S1);
+        H5Tset_size(type, v.size());
+        const hid_t space = H5Screate(H5S_SCALAR);
+        const hid_t attr  = H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
+        h5_check(attr >= 0, file, "attribute " + name);
+        h5_check(H5Awrite(attr, type, v.c_str()) >= 0, file, "attribute " + name);
+        H5Aclose(attr);
+        H5Sclose(space);
+        H5Tclose(type);
+      }
+
+      void
+      h5_double_attribute(const hid_t obj, const std::string &name, const double value,
+                          const std::string &file)
+      {
+        const hid_t space = H5Screate(H5S_SCALAR);
+        const hid_t attr =
+          H5Acreate2(obj, name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
+        h5_check(attr >= 0, file, "attribute " + name);
+        h5_check(H5Awrite(attr, H5T_NATIVE_DOUBLE, &value) >= 0, file, "attribute " + name);
+        H5Aclose(attr);
+        H5Sclose(space);
+      }
+
+      template <typename T>
+      void
+      h5_dataset(const hid_t file_id, const std::string &name, const std::vector<T> &data,
+                 const std::string &unit, const std::string &doc, const std::string &file)
+      {
+        const hid_t   type = std::is_same<T, double>::value ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+        const hsize_t n    = data.size();
+        const hid_t   space = H5Screate_simple(1, &n, nullptr);
+        const hid_t   d = H5Dcreate2(file_id, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT,
+                                   H5P_DEFAULT);
+        h5_check(d >= 0, file, "dataset " + name);
+        if (n > 0)
+          h5_check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0, file,
+                   "dataset " + name);
+        h5_string_attribute(d, "unit", unit.empty() ? "1" : unit, file);
+        h5_string_attribute(d, "description", doc, file);
+        H5Dclose(d);
+        H5Sclose(space);
+      }
+    } // namespace
+
+    void
+    write_search_tables(const SearchJob &s, const BallisticLimitOptions &b,
+                        const StudyContext &context, const bool plots)
+    {
+      std::error_code ec;
+      fs::create_directories(s.folder, ec);
+      const BracketSearch &bs  = s.search;
+      const std::string    key = summary_key(b.criterion);
+
+      // CSV: one row per evaluated velocity.
+      std::ostringstream csv;
+      csv << csv_line({"velocity [m/s]", "outcome", "run", key, "failure_mode",
+                       "crack_length [m]", "final_midspan_deflection [m]",
+                       "peak_midspan_deflection [m]", "peak_contact_force [N]",
+                       "striker_final_velocity [m/s]", "max_plastic_strain", "eroded_cells",
+                       "wall_time [s]", "cached", "folder"});
+      std::vector<double> v, crack, defl, force, wall;
+      std::vector<int>    fails, exit_codes;
+      for (const auto &[vel, r] : s.runs)
+        {
+          Outcome                     o;
+          const BracketSearch::Result res = result_of(r, b, &o);
+          const std::string           outcome =
+            res == BracketSearch::Result::error ? "error" :
+            (res == BracketSearch::Result::fails ? "fails" : "holds");
+          const Summary empty = Summary::parse("{}", "empty");
+          const Summary &sm   = r.summary ? *r.summary : empty;
+          csv << csv_line({bs.grid().format(vel), outcome, r.describe(),
+                           res == BracketSearch::Result::error ? "" : (o.fails ? "true" : "false"),
+                           o.failure_mode + (o.interim && res != BracketSearch::Result::error ?
+                                               " [interim]" : ""),
+                           num(o.crack_length), num(sm.number("final_midspan_deflection")),
+                           num(sm.number("peak_midspan_deflection")),
+                           num(sm.number("peak_contact_force")), num(sm.number("striker_velocity")),
+                           num(sm.number("max_plastic_strain")), num(sm.number("eroded_cells")),
+                           num(r.wall_time), r.cached ? "1" : "0", r.spec.folder()});
+          v.push_back(vel);
+          fails.push_back(res == BracketSearch::Result::error ? -1 :
+                                                                 (o.fails ? 1 : 0));
+          exit_codes.push_back(r.exit_code);
+          crack.push_back(o.crack_length);
+          defl.push_back(sm.number("final_midspan_deflection"));
+          force.push_back(sm.number("peak_contact_force"));
+          wall.push_back(r.wall_time);
+        }
+      const std::string base = (fs::path(s.folder) / "ballistic_limit").string();
+      write_file_atomically(base + ".csv", csv.str());
+
+      // JSON: the result of the search.
+      std::ostringstream j;
+      auto jnum = [](const double x) { return std::isfinite(x) ? num(x) : std::string("null"); };
+      j << "{\n  \"state\": \"" << BracketSearch::to_string(bs.state()) << "\",\n"
+        << "  \"criterion\": \"" << to_string(b.criterion) << "\",\n"
+        << "  \"min\": " << jnum(b.v_min) << ",\n  \"max\": " << jnum(b.v_max) << ",\n"
+        << "  \"tolerance\": " << jnum(b.tol) << ",\n"
+        << "  \"v_low\": " << jnum(bs.state() == BracketSearch::State::converged ||
+                                       bs.state() == BracketSearch::State::searching ?
+                                     bs.low() :
+                                     NAN)
+        << ",\n  \"v_high\": "
+        << jnum(bs.state() == BracketSearch::State::converged ||
+                    bs.state() == BracketSearch::State::searching ?
+                  bs.high() :
+                  NAN)
+        << ",\n  \"critical_velocity\": " << jnum(bs.critical()) << ",\n"
+        << "  \"runs\": " << s.runs.size() << ",\n  \"rounds\": " << bs.n_rounds() << ",\n"
+        << "  \"low_folder\": \""
+        << (bs.state() == BracketSearch::State::converged ? s.spec(bs.low()).folder() : "")
+        << "\",\n  \"high_folder\": \""
+        << (bs.state() == BracketSearch::State::converged ? s.spec(bs.high()).folder() : "")
+        << "\"\n}\n";
+      write_file_atomically(base + ".json", j.str());
+
+      // HDF5: the same table as datasets with units, the result as attributes.
+      const std::string h5file = base + ".h5";
+      H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+      const hid_t f = H5Fcreate((h5file + ".tmp").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      HYBEAM_CHECK_INPUT(f >= 0, "cannot create '", h5file, ".tmp'.");
+      h5_dataset(f, "velocity", v, "m/s", "striker velocity of the run", h5file);
+      h5_dataset(f, "fails", fails, "",
+                 "1: the run fails by the criterion, 0: it holds, -1: it did not complete", h5file);
+      h5_dataset(f, "exit_code", exit_codes, "", "exit code of the run", h5file);
+      h5_dataset(f, "crack_length", crack, "m", "crack path length through the ligament", h5file);
+      h5_dataset(f, "final_midspan_deflection", defl, "m", "from summary.json", h5file);
+      h5_dataset(f, "peak_contact_force", force, "N", "from summary.json", h5file);
+      h5_dataset(f, "wall_time", wall, "s", "wall time of the run", h5file);
+      h5_string_attribute(f, "state", BracketSearch::to_string(bs.state()), h5file);
+      h5_string_attribute(f, "criterion", to_string(b.criterion), h5file);
+      h5_double_attribute(f, "tolerance", b.tol, h5file);
+      h5_double_attribute(f, "v_low", bs.low(), h5file);
+      h5_double_attribute(f, "v_high", bs.high(), h5file);
+      h5_double_attribute(f, "critical_velocity", bs.critical(), h5file);
+      h5_check(H5Fclose(f) >= 0, h5file, "close");
+      fs::rename(h5file + ".tmp", h5file, ec);
+      HYBEAM_CHECK_INPUT(!ec, "cannot rename '", h5file, ".tmp': ", ec.message());
+
+      context.out() << s.label << "wrote " << base << ".{csv,json,h5}" << std::endl;
+      if (plots && !s.runs.empty())
+        context.plot({"ballistic-limit", base + ".csv", base + ".json", base + ".png"},
+                     (fs::path(s.folder) / "plots_output.txt").string());
+    }
+
+    int
+    search_exit_code(const SearchJob &s, const BallisticLimitOptions &b, std::string &message)
+    {
+      const BracketSearch &bs = s.search;
+      const auto &         g  = bs.grid();
+      const std::string    key = summary_key(b.criterion);
+      switch (bs.state())
+        {
+          case BracketSearch::State::converged:
+            message = s.label + "critical velocity " + short_num(bs.critical()) + " m/s: holds at " +
+                      g.format(bs.low()) + " m/s, fails (" + key + ") at " + g.format(bs.high()) +
+                      " m/s (bracket width " + short_num(bs.high() - bs.low()) +
+                      " m/s <= --tol " + short_num(b.tol) + ")";
+            return exit_ok;
+          case BracketSearch::State::fails_at_min:
+            message = s.label + "no bracket: the run at --min = " + g.format(b.v_min) +
+                      " m/s already fails (" + key + " = true in " +
+                      s.spec(b.v_min).folder() + "/summary.json); choose a lower --min.";
+            return exit_bad_input;
+          case BracketSearch::State::holds_at_max:
+            message = s.label + "no bracket: the run at --max = " + g.format(b.v_max) +
+                      " m/s does not fail (" + key + " = false in " +
+                      s.spec(b.v_max).folder() + "/summary.json); choose a higher --max.";
+            return exit_bad_input;
+          case BracketSearch::State::error:
+            {
+              const double v  = bs.error_velocity();
+              const auto   it = s.runs.find(v);
+              const RunRecord *r = it == s.runs.end() ? nullptr : &it->second;
+              message = s.label + "search stopped: the run at " + g.format(v) + " m/s (" +
+                        (r ? r->spec.folder() : std::string("?")) + ") did not complete: " +
+                        (r ? r->describe() : std::string("?")) + ". The bracket so far is [" +
+                        g.format(bs.low()) + ", " + g.format(bs.high()) + "] m/s.";
+              if (r && (r->exit_code == exit_bad_input || r->exit_code == exit_numerical_fault ||
+                        r->exit_code == exit_interrupted))
+                return r->exit_code;
+              return exit_internal_error;
+            }
+          default:
+            message = s.label + "search not finished";
+            return exit_interrupted;
+        }
+    }
+  } // namespace studies
+} // namespace hybeam

@@ -1,0 +1,162 @@
+// Shared machinery of the study commands (private to studies/): run specs,
+// the result cache in the run folders, tables, HDF5, plots.
+#pragma once
+
+#include <hybeam/studies/processes.h>
+#include <hybeam/studies/search.h>
+#include <hybeam/studies/studies.h>
+#include <hybeam/studies/summary.h>
+
+#include <iosfwd>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace hybeam
+{
+  namespace studies
+  {
+    /// One run of the case: its folder is output_root/name (run/name = name).
+    struct RunSpec
+    {
+      std::string              output_root;
+      std::string              name;
+      std::vector<std::string> overrides; ///< the study's --set plus this run's own
+      std::string
+      folder() const;
+    };
+
+    /// What became of a run (now or earlier).
+    struct RunRecord
+    {
+      RunSpec     spec;
+      bool        cached    = false; ///< completed earlier, not rerun
+      int         exit_code = -1;
+      int         term_signal = 0;
+      std::string message;         ///< the child's last error line
+      std::string status;          ///< summary status, or "no summary"
+      double      wall_time = 0.;  ///< [s] (of the earlier run when cached)
+      std::optional<Summary> summary;
+
+      bool
+      completed() const
+      {
+        return exit_code == 0 && status == "completed" && summary.has_value();
+      }
+      /// "completed", "exit 3: <message>", ...
+      std::string
+      describe() const;
+    };
+
+    /// Case file, overrides, options, the pool and the output stream.
+    class StudyContext
+    {
+    public:
+      StudyContext(const StudyOptions &options, std::ostream &out);
+
+      /// The case name (run/name of the case, or its file name).
+      std::string
+      case_name() const
+      {
+        return name;
+      }
+      /// Folder of the study: output_root/<case><suffix>.
+      std::string
+      study_folder(const std::string &suffix) const;
+
+      /**
+       * Read and check the case with @p overrides (throws InputError) and
+       * return what its used_parameters.prm will hold.
+       */
+      std::string
+      used_parameters(const std::vector<std::string> &overrides) const;
+
+      /// The completed earlier run of @p spec if its folder holds one with
+      /// the same parameters (none with --rerun). @p quiet: say nothing
+      /// about a folder with other parameters.
+      std::optional<RunRecord>
+      cached(const RunSpec &spec, bool quiet = false) const;
+
+      /// Every override a child run gets: the spec's, the thread counts,
+      /// run/name = the spec's name.
+      std::vector<std::string>
+      child_overrides(const RunSpec &spec) const;
+
+      /// Run the specs (cached ones are not rerun), jobs at a time.
+      std::vector<RunRecord>
+      run(const std::vector<RunSpec> &specs);
+
+      const StudyOptions &
+      options() const
+      {
+        return opts;
+      }
+      std::ostream &
+      out() const
+      {
+        return stream;
+      }
+      unsigned int
+      n_jobs() const
+      {
+        return pool.n_jobs();
+      }
+
+      /// Run scripts/plots.py with @p args; print what was written or why
+      /// the plots were skipped. Returns whether it worked.
+      bool
+      plot(const std::vector<std::string> &args, const std::string &log_file) const;
+
+    private:
+      StudyOptions  opts;
+      std::ostream &stream;
+      std::string   name;
+      std::string   exe;
+      mutable ProcessPool pool;
+      std::vector<std::string> thread_overrides;
+    };
+
+    /// CSV: fields quoted when they hold a comma, a quote or a line break.
+    std::string
+    csv_line(const std::vector<std::string> &fields);
+    /// Number with 10 significant digits ("" for NaN).
+    std::string
+    num(double x);
+    /// Number with 6 significant digits, for tables meant for reading.
+    std::string
+    short_num(double x);
+
+    /// A ballistic-limit search of one case (a sweep point or the whole
+    /// command): its folder, its overrides, the search and its runs.
+    struct SearchJob
+    {
+      std::string                 folder; ///< holds v_<velocity>/ and the tables
+      std::string                 label;  ///< for messages
+      std::vector<std::string>    overrides;
+      BracketSearch               search;
+      std::map<double, RunRecord> runs;   ///< by velocity
+
+      SearchJob(const std::string &folder, const std::string &label,
+                const std::vector<std::string> &overrides, const BallisticLimitOptions &b);
+      RunSpec
+      spec(double v) const;
+    };
+
+    /// Run all searches together (k points each a round, k = jobs / active
+    /// searches), then write each one's tables. Interrupted: the tables of
+    /// what is known are written, then the exception goes on.
+    void
+    run_searches(std::vector<SearchJob> &searches, const BallisticLimitOptions &b,
+                 StudyContext &context);
+
+    /// ballistic_limit.{csv,h5,json,png} of a search.
+    void
+    write_search_tables(const SearchJob &s, const BallisticLimitOptions &b,
+                        const StudyContext &context, bool plots);
+
+    /// The exit code and message a finished search ends with.
+    int
+    search_exit_code(const SearchJob &s, const BallisticLimitOptions &b, std::string &message);
+  } // namespace studies
+} // namespace hybeam

@@ -1,0 +1,42 @@
+"""The default hybrid case, cases/notched_beam (issues 6 and 7): a V-notched
+clamped beam struck at midspan cracks at the notch. Checks: the run
+completes; the energy balance error stays below 1% of the input energy up
+to crack initiation (issue 6; the time of the first broken spring); the
+first broken spring lies at the notch root (within 1 mm of (0, 3 mm), the
+notch tip; reference: the geometry) and after crack initiation more springs
+break (the crack grows)."""
+import sys, os
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
+from hybeam_test import *
+
+folder = run(case("notched_beam/notched_beam.prm"), "run/output interval=0.0001")
+s = summary(folder)
+h = history(folder)
+t_break = s["first_break_time"]
+check(t_break is not None and t_break > 0, f"a spring broke (first at t = {t_break} s)")
+if t_break:
+    err = max(abs(e) for tt, e in zip(h["time"], h["balance_error"]) if tt <= t_break)
+    check(err < 0.01, f"energy balance error up to crack initiation {err:.2e} < 1% of the input")
+    x, y = s["first_broken_spring"]
+    d = ((x - 0.0) ** 2 + (y - 0.003) ** 2) ** 0.5
+    check(d <= 0.001, f"first broken spring at ({x:.4g}, {y:.4g}) m, {1000 * d:.2f} mm from the notch tip")
+    check(s["broken_springs"] >= 10, f"{s['broken_springs']} broken springs at the end (crack grows)")
+# Energy partition (issue 7): the zones' plastic work plus fracture equals
+# the plastic work of the energy report (two sums over the same points,
+# 1e-9 relative), and the partition adds up to the input energy within the
+# balance error (to 1e-6 of the input: summary.json prints 10 digits).
+p, e = s["energy_partition"], s["energy"]
+zones = sum(p[k] for k in ("plastic_notch", "plastic_left_support", "plastic_right_support",
+                           "plastic_under_striker", "plastic_elsewhere", "fracture"))
+close(zones, e["plastic"], 1e-9, "plastic work by zone + fracture [J]", "energy.plastic")
+check(abs(p["sum"] - p["input"]) <= abs(p["balance_error"]) * p["input"] + 1e-6 * p["input"],
+      f"energy partition sum {p['sum']:.6g} J = input {p['input']:.6g} J within the balance "
+      f"error {p['balance_error']:.3g}")
+check(p["plastic_notch"] > p["plastic_under_striker"],
+      f"plastic work in the notch zone ({p['plastic_notch']:.4g} J) exceeds that under the striker "
+      f"({p['plastic_under_striker']:.4g} J): the notch zone takes the bending")
+print(f"failure mode: {s['failure_mode']}; through crack {s['through_crack']}; "
+      f"crack length {s['crack_length']} m")
+print(f"wall time {s['wall_time']:.1f} s, {s['steps']} steps, final energy balance error "
+      f"{s['energy']['balance_error']:.2e}")
+finish()
