@@ -125,8 +125,12 @@ for r in rows:
     want = through_crack(folder)
     t.check((r["outcome"] == "fails") == want,
             f"CSV outcome at {v:g} m/s ({r['outcome']}) matches its summary.json")
-# k-section with 2 jobs: 2 ends + 2 per round; 60 m/s down to 10 needs 2 rounds (60/3^2 < 10).
-t.check(len(rows) == 6, f"2 ends + 2 rounds of 2 points = 6 runs (got {len(rows)})")
+# k-section with 2 jobs: 2 ends + 2 per round; 60 m/s down to 10 needs 2 rounds
+# (60/3^2 < 10): 6 runs uninterrupted. The SIGTERM may cut a round after one
+# of its two points finished; the resumed search keeps that point and plans
+# its rounds from the narrower bracket, which can cost one more run: at most 7.
+t.check(6 <= len(rows) <= 7, f"2 ends + 2 rounds of 2 points (+1 from the round the interruption "
+        f"cut) = 6 or 7 runs (got {len(rows)})")
 try:
     import h5py
     with h5py.File(os.path.join(FOLDER, "ballistic_limit.h5"), "r") as h:
