@@ -513,9 +513,16 @@ namespace hybeam
     n_lost            = 0;
     external_work     = 0.;
     contact_potential = 0.;
+    slave_work        = 0.;
     n_rebuilds        = 0;
     forces_computed   = false;
     fault_message.clear();
+    // threads = 0 (all cores): a small particle set (a hybrid window) runs
+    // on one thread; the synchronisation of the loops costs more than a
+    // second core gives there (cases/long_beam, 928 particles: 5.1 s on one
+    // thread, 6.3 s on two). Results do not depend on it.
+    if (params.threads == 0 && x.size() < min_particles_per_extra_thread && pool->n_threads() > 1)
+      pool = std::make_unique<sph::ThreadPool>(1);
     rebuild_neighbour_lists();
   }
 

@@ -137,6 +137,8 @@ namespace hybeam
      */
     void
     setup(const std::vector<std::array<double, 4>> &regions = {});
+    /// With sph/threads = 0, fewer particles than this run on one thread.
+    static constexpr std::size_t min_particles_per_extra_thread = 2000;
 
     /// Mark particle @p i (after setup, before the first compute_forces).
     void
