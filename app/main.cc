@@ -6,8 +6,11 @@
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/parameters.h>
 
+#include <hybeam/io/history.h>
+
 #include "commands.h"
 
+#include <cstdlib>
 #include <iostream>
 
 int
@@ -23,6 +26,14 @@ main(int argc, char **argv)
       catch (const hybeam::InputError &e)
         {
           std::cerr << "hybeam: error: " << e.what() << std::endl;
+          if (hybeam::hdf5_close_failed())
+            {
+              // A write failed (disk full?) and HDF5 could not close its file:
+              // its shutdown at MPI_Finalize would crash. What was written
+              // before is on disk; leave without finalising.
+              std::cout.flush();
+              std::_Exit(hybeam::exit_bad_input);
+            }
           return hybeam::exit_bad_input;
         }
       catch (const hybeam::NumericalFault &e)

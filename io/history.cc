@@ -59,6 +59,17 @@ namespace hybeam
     last_flush = std::chrono::steady_clock::now();
   }
 
+  namespace
+  {
+    bool close_failed = false;
+  }
+
+  bool
+  hdf5_close_failed()
+  {
+    return close_failed;
+  }
+
   History::~History()
   {
     try
@@ -70,9 +81,10 @@ namespace hybeam
         // never throw from a destructor
       }
     for (const auto d : h5_sets)
-      H5Dclose(d);
-    if (h5 >= 0)
-      H5Fclose(h5);
+      if (H5Dclose(d) < 0)
+        close_failed = true;
+    if (h5 >= 0 && H5Fclose(h5) < 0)
+      close_failed = true;
   }
 
   // HDF5 layout: one 1D dataset per column (growable, chunked, with a

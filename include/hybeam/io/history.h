@@ -14,6 +14,13 @@ namespace hybeam
    * history.h5 (growable chunked datasets with units as attributes).
    * Rows are flushed at least every `flush_interval` seconds of wall time.
    */
+  /// Whether closing an HDF5 history failed (e.g. the disk was full).
+  /// HDF5 1.10 then crashes when it shuts down at MPI_Finalize, so the
+  /// command exits without finalising (app/main.cc); everything written
+  /// before is on disk.
+  bool
+  hdf5_close_failed();
+
   class History
   {
   public:
