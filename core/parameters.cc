@@ -1,4 +1,5 @@
 #include <deal.II/base/exceptions.h>
+#include <deal.II/base/utilities.h>
 
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/parameters.h>
@@ -254,6 +255,34 @@ namespace hybeam
       prm.print_parameters(out, style);
       out.flush();
       HYBEAM_CHECK_INPUT(out.good(), "writing '", file_name, "' failed (disk full?).");
+    }
+
+    std::vector<std::vector<double>>
+    parse_number_tuples(const std::string &text,
+                        const std::string &path,
+                        const unsigned int min_size,
+                        const unsigned int max_size,
+                        const std::string &what)
+    {
+      std::vector<std::vector<double>> out;
+      for (const auto &item : dealii::Utilities::split_string_list(text, ';'))
+        {
+          if (item.empty())
+            continue;
+          const auto parts = dealii::Utilities::split_string_list(item, ',');
+          HYBEAM_CHECK_INPUT(parts.size() >= min_size && parts.size() <= max_size,
+                             path, ": '", item, "' is not ", what, ".");
+          std::vector<double> v;
+          for (const auto &x : parts)
+            {
+              char *end = nullptr;
+              v.push_back(std::strtod(x.c_str(), &end));
+              HYBEAM_CHECK_INPUT(!x.empty() && end && *end == '\0' && std::isfinite(v.back()),
+                                 path, ": '", x, "' in '", item, "' is not a number.");
+            }
+          out.push_back(v);
+        }
+      return out;
     }
   } // namespace prm
 } // namespace hybeam

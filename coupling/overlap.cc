@@ -79,31 +79,14 @@ namespace hybeam
     std::vector<Window> w;
     if (!p.windows.empty())
       {
-        for (const auto &item : Utilities::split_string_list(p.windows, ';'))
+        for (const auto &v :
+             prm::parse_number_tuples(p.windows, "hybrid/windows", 2, 2, "a window 'x0, x1' [m]"))
           {
-            if (item.empty())
-              continue;
-            const auto parts = Utilities::split_string_list(item, ',');
-            HYBEAM_CHECK_INPUT(parts.size() == 2,
-                               "hybrid/windows: '",
-                               item,
-                               "' is not a window 'x0, x1' [m].");
-            double v[2];
-            for (unsigned int k = 0; k < 2; ++k)
-              {
-                char *end = nullptr;
-                v[k]      = std::strtod(parts[k].c_str(), &end);
-                HYBEAM_CHECK_INPUT(!parts[k].empty() && end && *end == '\0' &&
-                                     std::isfinite(v[k]),
-                                   "hybrid/windows: '",
-                                   parts[k],
-                                   "' in '",
-                                   item,
-                                   "' is not a number.");
-              }
             HYBEAM_CHECK_INPUT(v[1] > v[0],
                                "hybrid/windows: the window '",
-                               item,
+                               v[0],
+                               ", ",
+                               v[1],
                                "' has x1 <= x0; allowed: x0 < x1.");
             w.push_back({v[0], v[1]});
           }

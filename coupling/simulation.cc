@@ -55,27 +55,15 @@ namespace hybeam
     {
       history_interval = prm.get_double("history interval");
       probes.clear();
-      for (const auto &item : Utilities::split_string_list(prm.get("probes"), ';'))
+      for (const auto &v : prm::parse_number_tuples(prm.get("probes"),
+                                                    "output/probes",
+                                                    2,
+                                                    3,
+                                                    "a point 'x, y' or 'x, y, z'"))
         {
-          if (item.empty())
-            continue;
-          const auto parts = Utilities::split_string_list(item, ',');
-          HYBEAM_CHECK_INPUT(parts.size() == 2 || parts.size() == 3,
-                             "output/probes: '",
-                             item,
-                             "' is not a point 'x, y' or 'x, y, z'.");
           Point<3> p;
-          for (unsigned int d = 0; d < parts.size(); ++d)
-            {
-              char *end = nullptr;
-              p[d]      = std::strtod(parts[d].c_str(), &end);
-              HYBEAM_CHECK_INPUT(end && *end == '\0' && !parts[d].empty(),
-                                 "output/probes: '",
-                                 parts[d],
-                                 "' in '",
-                                 item,
-                                 "' is not a number.");
-            }
+          for (unsigned int d = 0; d < v.size(); ++d)
+            p[d] = v[d];
           probes.push_back(p);
         }
     }

@@ -90,6 +90,19 @@ namespace hybeam
     void
     print_parameters(const ParameterHandler &prm, const std::string &file_name);
 
+    /**
+     * Split a list "a, b; c, d; ..." into tuples of numbers (empty items are
+     * skipped). Each tuple must have between @p min_size and @p max_size
+     * finite numbers; otherwise InputError "<path>: '<item>' is not
+     * <what>." or "<path>: '<x>' in '<item>' is not a number.".
+     */
+    std::vector<std::vector<double>>
+    parse_number_tuples(const std::string &text,
+                        const std::string &path,
+                        unsigned int       min_size,
+                        unsigned int       max_size,
+                        const std::string &what);
+
     /// The message of a deal.II exception without its file/line banner.
     std::string
     exception_text(const std::exception &e);
