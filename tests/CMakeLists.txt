@@ -76,3 +76,12 @@ foreach(_case ${_case_files})
            COMMAND hybeam check ${_case})
   set_tests_properties(cases.parse.${_dir_name}.${_name} PROPERTIES LABELS cases)
 endforeach()
+
+# Tests that start ParaView (pvbatch under xvfb-run, pvpython) never run at
+# the same time: two of them raced for an X display / ParaView session in a
+# parallel ctest run (io.paraview failed once next to robustness.kill9).
+foreach(_t io.paraview robustness.kill9)
+  if(TEST ${_t})
+    set_tests_properties(${_t} PROPERTIES RESOURCE_LOCK paraview)
+  endif()
+endforeach()
