@@ -60,6 +60,18 @@ find_package(Threads REQUIRED)
 
 option(HYBEAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HYBEAM_BUILD_BENCHMARKS "Build the benchmarks in bench/ (needs Google Benchmark)" ON)
+# Code for the build machine's own CPU (AVX2/FMA where it has them): the FE
+# element loop and the material update run 15-20% faster (bench/README.md).
+# The binaries then need a CPU like the build machine's; turn it off for a
+# portable build. Off in sanitizer builds (no effect on what they check).
+option(HYBEAM_NATIVE "Compile for the build machine's CPU (-march=native)" ON)
+if(HYBEAM_NATIVE AND NOT HYBEAM_SANITIZE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native HYBEAM_HAVE_MARCH_NATIVE)
+  if(NOT HYBEAM_HAVE_MARCH_NATIVE)
+    message(STATUS "-march=native not supported by the compiler: HYBEAM_NATIVE has no effect")
+  endif()
+endif()
 
 # Project version and git hash for `hybeam --version`.
 execute_process(COMMAND git rev-parse --short=12 HEAD
@@ -78,8 +90,14 @@ function(hybeam_setup_target _target)
   target_include_directories(${_target} PUBLIC
     ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/include)
   target_compile_options(${_target} PRIVATE -Wall -Wextra)
+  if(HYBEAM_NATIVE AND NOT HYBEAM_SANITIZE AND HYBEAM_HAVE_MARCH_NATIVE)
+    target_compile_options(${_target} PRIVATE -march=native)
+  endif()
   if(HYBEAM_SANITIZE)
-    target_compile_options(${_target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    # Undefined behaviour stops the program (as an ASan error does) instead of
+    # printing a message and going on; scripts/test-sanitize runs the tests.
+    target_compile_options(${_target} PRIVATE -fsanitize=address,undefined
+      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
     target_link_options(${_target} PUBLIC -fsanitize=address,undefined)
   endif()
 endfunction()

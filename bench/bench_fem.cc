@@ -3,11 +3,14 @@
 // quadrature point, kick) on the clamped-beam mesh of PHYSICS.md §7
 // (span 160 mm, thickness 8 mm, 4 elements through the thickness), 2D plane
 // stress, Johnson-Cook plasticity (Weldox 460E preset), one MPI rank, one
-// thread. Two states:
+// thread (fem/threads = 1; one variant with 2 threads). Two states:
 //  - "impact": the beam moving with 20 m/s at midspan (a sine profile), so
 //    the points near the clamps and midspan yield, most stay elastic;
 //  - "all plastic": the yield stress A set to 1 MPa so every point yields
-//    in every step (the worst case).
+//    in every step (the worst case);
+//  - "Q2 reduced": Q2 with 2x2 Gauss points (`fem/quadrature = reduced`),
+//    for comparison only (the default and the target are full
+//    3x3 quadrature).
 // Reported: ns per element-step (counter "ns_per_element_step").
 #include <deal.II/base/mpi.h>
 #include <deal.II/base/parameter_handler.h>
@@ -28,7 +31,8 @@ namespace
   using namespace hybeam;
 
   void
-  fe_step(benchmark::State &state, const unsigned int degree, const bool all_plastic)
+  fe_step(benchmark::State &state, const unsigned int degree, const bool all_plastic,
+          const bool reduced = false, const unsigned int threads = 1)
   {
     dealii::ParameterHandler prm;
     declare_case_parameters(prm);
@@ -38,7 +42,8 @@ namespace
                                 (all_plastic ? " subsection hardening\n  set yield stress A = 1e6\n end\n" :
                                                "") +
                                 "end\nsubsection fem\n set degree = " + std::to_string(degree) +
-                                "\n set elements through thickness = 4\nend\n");
+                                "\n set elements through thickness = 4\n set quadrature = " +
+                                (reduced ? "reduced" : "full") + "\nend\n");
     Geometry geometry;
     geometry.parse_parameters(prm);
     Material material;
@@ -47,6 +52,7 @@ namespace
     FESolver<2>::Parameters fp;
     fp.parse_parameters(prm);
     fp.power_iterations = 0;
+    fp.threads          = threads;
     FESolver<2> fe(MPI_COMM_WORLD, fp, geometry, material, material);
     fe.setup(0., 0.005);
     fe.set_initial_velocity([&](const dealii::Point<3> &X) {
@@ -83,6 +89,16 @@ namespace
     fe_step(s, 2, false);
   }
   void
+  BM_Q2_reduced_impact(benchmark::State &s)
+  {
+    fe_step(s, 2, false, true);
+  }
+  void
+  BM_Q2_impact_2threads(benchmark::State &s)
+  {
+    fe_step(s, 2, false, false, 2);
+  }
+  void
   BM_Q1_all_plastic(benchmark::State &s)
   {
     fe_step(s, 1, true);
@@ -94,10 +110,16 @@ namespace
   }
 } // namespace
 
-BENCHMARK(BM_Q1_impact)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Q2_impact)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Q1_all_plastic)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Q2_all_plastic)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+// A fixed number of steps (not a minimum time): the beam state evolves
+// from step to step (plastic zones spread), so every run, on any binary and
+// any machine load, must time the same steps to be comparable.
+BENCHMARK(BM_Q1_impact)->Unit(benchmark::kMicrosecond)->Iterations(8000);
+BENCHMARK(BM_Q2_impact)->Unit(benchmark::kMicrosecond)->Iterations(4000);
+BENCHMARK(BM_Q2_reduced_impact)->Unit(benchmark::kMicrosecond)->Iterations(4000);
+// Two element-loop threads (fem/threads = 2): wall-clock time, not CPU time.
+BENCHMARK(BM_Q2_impact_2threads)->Unit(benchmark::kMicrosecond)->Iterations(4000)->UseRealTime();
+BENCHMARK(BM_Q1_all_plastic)->Unit(benchmark::kMicrosecond)->Iterations(8000);
+BENCHMARK(BM_Q2_all_plastic)->Unit(benchmark::kMicrosecond)->Iterations(4000);
 
 int
 main(int argc, char **argv)

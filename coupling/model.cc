@@ -167,7 +167,8 @@ namespace hybeam
         dt_contact            = std::min({dt_contact, dt_nodal, dt_power});
         info << "FE mesh: " << fe->get_triangulation().n_global_active_cells() << " cells, "
              << fe->get_dof_handler().n_dofs() << " dofs, Q" << fe_params.degree << ", "
-             << Utilities::MPI::n_mpi_processes(comm) << " rank(s); mass " << fe->total_mass()
+             << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << fe->n_threads()
+             << " element-loop thread(s); mass " << fe->total_mass()
              << " kg\n"
              << "FE time step: element estimate min(l_sub/c) = " << dt_nodal
              << " s, power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power << " s\n";

@@ -44,6 +44,10 @@ namespace hybeam
                         "- c1 c trD), applied in compression.");
       prm::declare_real(prm, "quadratic bulk viscosity", 1.2, 0., 10., "",
                         "Quadratic coefficient c2 of the bulk viscosity.");
+      prm.declare_entry("threads", "0", Patterns::Integer(0, 1024),
+                        "Threads of the element loop (0 = the cores shared among the MPI "
+                        "ranks, and one thread below 64 cells per thread). Results do not "
+                        "depend on it.");
       prm.declare_entry("power iterations", "60", Patterns::Integer(0, 100000),
                         "Power iterations for the largest eigenvalue of M^-1 K at the "
                         "start (a check of the time step; 0 skips it).");
@@ -65,6 +69,7 @@ namespace hybeam
       linear_viscosity    = prm.get_double("linear bulk viscosity");
       quadratic_viscosity = prm.get_double("quadratic bulk viscosity");
       power_iterations    = prm.get_integer("power iterations");
+      threads             = prm.get_integer("threads");
       mesh.parse_parameters(prm);
     }
     prm.leave_subsection();
@@ -124,6 +129,9 @@ namespace hybeam
     component_of_local.assign(n_local_dofs(), 0);
     node_dofs.assign(n_local_dofs(), std::array<unsigned int, dim>());
 
+    // grad_N: [cell][node][d][q], q padded to a multiple of 4 (zeros) so
+    // that the element loop runs over quadrature points in SIMD lanes.
+    q_stride = (n_q + 3) / 4 * 4;
     cell_dofs.clear();
     grad_N.clear();
     JxW.clear();
@@ -155,15 +163,18 @@ namespace hybeam
           for (unsigned int d = 0; d < dim; ++d)
             node_dofs[cell_dofs[base + node * dim]][d] = cell_dofs[base + node * dim + d];
         for (unsigned int q = 0; q < n_q; ++q)
+          JxW.push_back(fev.JxW(q) * t);
+        const std::size_t gbase = grad_N.size();
+        grad_N.resize(gbase + n_nodes * dim * q_stride, 0.);
+        for (unsigned int node = 0; node < n_nodes; ++node)
           {
-            JxW.push_back(fev.JxW(q) * t);
-            for (unsigned int node = 0; node < n_nodes; ++node)
+            // the scalar shape function of this node: take component 0
+            const unsigned int i = fe->component_to_system_index(0, node);
+            for (unsigned int q = 0; q < n_q; ++q)
               {
-                // the scalar shape function of this node: take component 0
-                const unsigned int i = fe->component_to_system_index(0, node);
-                const auto         g = fev.shape_grad_component(i, q, 0);
+                const auto g = fev.shape_grad_component(i, q, 0);
                 for (unsigned int d = 0; d < dim; ++d)
-                  grad_N.push_back(g[d]);
+                  grad_N[gbase + (node * dim + d) * q_stride + q] = g[d];
               }
           }
         CellData cd;
@@ -176,6 +187,25 @@ namespace hybeam
       }
     const double c = std::max(material.wave_speed(), jaw_material.wave_speed());
     dt_critical    = Utilities::MPI::min(min_length / (params.degree * c), comm);
+
+    // Element-loop threads: fem/threads, or (0) the cores shared among the
+    // ranks of this machine, one thread when there are fewer than 64 cells
+    // per thread (the start and join of a parallel loop would cost more).
+    {
+      constexpr std::size_t min_cells_per_thread = 64;
+      unsigned int          nt                   = params.threads;
+      if (nt == 0)
+        {
+          const unsigned int ranks = Utilities::MPI::n_mpi_processes(comm);
+          nt = std::max(1u, std::thread::hardware_concurrency() / std::max(1u, ranks));
+          nt = static_cast<unsigned int>(
+            std::max<std::size_t>(1, std::min<std::size_t>(nt, cells.size() / min_cells_per_thread)));
+        }
+      if (!pool || pool->n_threads() != nt)
+        pool = std::make_unique<ThreadPool>(nt);
+    }
+    cell_force.assign(cells.size() * dofs_per_cell, 0.);
+    cell_result.assign(cells.size(), CellResult());
     {
       const auto l2h = FETools::lexicographic_to_hierarchic_numbering<dim>(params.degree);
       lex_to_node.assign(l2h.begin(), l2h.end());
@@ -437,26 +467,33 @@ namespace hybeam
                                  Vector &      f_out,
                                  const bool    linear_elastic)
   {
-    // The element loop with the number of nodes known at compile time
-    // (fixed-size local arrays the compiler can unroll).
-    switch (dofs_per_cell / dim)
+    // The element loop with the number of nodes and of quadrature points
+    // known at compile time (fixed-size local arrays the compiler unrolls
+    // and vectorises over quadrature points). Full Gauss quadrature has
+    // (p+1)^dim points, the reduced one p^dim.
+    const bool full = !params.reduced_quadrature;
+#define HYBEAM_FE_LOOP(nn, nq_full, nq_reduced)                                                  \
+  (full ? internal_forces_nn<nn, nq_full>(dt, update_state, u_in, v_in, f_out, linear_elastic) : \
+          internal_forces_nn<nn, nq_reduced>(dt, update_state, u_in, v_in, f_out, linear_elastic))
+    switch (params.degree)
       {
-        case (dim == 2 ? 4 : 8):
-          internal_forces_nn<(dim == 2 ? 4 : 8)>(dt, update_state, u_in, v_in, f_out, linear_elastic);
+        case 1:
+          HYBEAM_FE_LOOP((dim == 2 ? 4 : 8), (dim == 2 ? 4 : 8), 1);
           break;
-        case (dim == 2 ? 9 : 27):
-          internal_forces_nn<(dim == 2 ? 9 : 27)>(dt, update_state, u_in, v_in, f_out, linear_elastic);
+        case 2:
+          HYBEAM_FE_LOOP((dim == 2 ? 9 : 27), (dim == 2 ? 9 : 27), (dim == 2 ? 4 : 8));
           break;
-        case (dim == 2 ? 16 : 64):
-          internal_forces_nn<(dim == 2 ? 16 : 64)>(dt, update_state, u_in, v_in, f_out, linear_elastic);
+        case 3:
+          HYBEAM_FE_LOOP((dim == 2 ? 16 : 64), (dim == 2 ? 16 : 64), (dim == 2 ? 9 : 27));
           break;
         default:
-          internal_forces_nn<(dim == 2 ? 25 : 125)>(dt, update_state, u_in, v_in, f_out, linear_elastic);
+          HYBEAM_FE_LOOP((dim == 2 ? 25 : 125), (dim == 2 ? 25 : 125), (dim == 2 ? 16 : 64));
       }
+#undef HYBEAM_FE_LOOP
   }
 
   template <int dim>
-  template <unsigned int n_nodes>
+  template <unsigned int n_nodes, unsigned int n_qp>
   void
   FESolver<dim>::internal_forces_nn(const double  dt,
                                     const bool    update_state,
@@ -466,11 +503,12 @@ namespace hybeam
                                     const bool    linear_elastic)
   {
     constexpr unsigned int n_dofs = n_nodes * dim;
+    constexpr unsigned int QS     = (n_qp + 3) / 4 * 4; // padded stride of grad_N
     AssertDimension(n_dofs, dofs_per_cell);
+    AssertDimension(n_qp, n_q);
+    AssertDimension(QS, q_stride);
     const unsigned int p       = params.degree;
     f_out                      = 0.;
-    double sum_internal = 0., sum_plastic = 0., visc_power = 0.;
-    double min_dt = std::numeric_limits<double>::max();
     const double c_wave = std::max(material.wave_speed(), jaw_material.wave_speed());
     const double c1 = params.linear_viscosity, c2 = params.quadratic_viscosity;
 
@@ -481,18 +519,33 @@ namespace hybeam
     if (dim == 2 && material.stress_state() == StressState::plane_stress)
       lam = 2. * G * lam / (lam + 2. * G);
 
-    double ue[n_dofs], ve[n_dofs], fe_loc[n_dofs];
-    for (std::size_t c = 0; c < cells.size(); ++c)
+    // Per cell: nodal values, then the displacement and velocity gradients
+    // at all quadrature points (q innermost: SIMD lanes), the first
+    // Piola stress times the weight at each point, and the nodal forces.
+    // Cells in parallel (fem/threads): each cell writes only its own state,
+    // its slot of cell_force and cell_result; the assembly below adds them
+    // in cell order.
+    AssertDimension(cell_force.size(), cells.size() * n_dofs);
+    const auto cell_range = [&](const std::size_t c_begin, const std::size_t c_end) {
+    alignas(64) double ue[n_dofs], ve[n_dofs];
+    alignas(64) double Gu[dim][dim][QS], Gv[dim][dim][QS], Pw[dim][dim][QS];
+    for (std::size_t c = c_begin; c < c_end; ++c)
       {
-        CellData &cd = cells[c];
+        CellData &  cd  = cells[c];
+        CellResult &res = cell_result[c];
+        res             = CellResult();
         if (cd.eroded)
           continue;
+        res.computed   = 1;
+        double *fe_loc = &cell_force[c * n_dofs];
+        double  visc_power = 0.;
         const unsigned int *dofs = &cell_dofs[c * n_dofs];
+        const double *      gN   = &grad_N[c * n_dofs * QS];
+        const double *      wq   = &JxW[c * n_qp];
         for (unsigned int i = 0; i < n_dofs; ++i)
           {
-            ue[i]     = u_in.local_element(dofs[i]);
-            ve[i]     = v_in.local_element(dofs[i]);
-            fe_loc[i] = 0.;
+            ue[i] = u_in.local_element(dofs[i]);
+            ve[i] = v_in.local_element(dofs[i]);
           }
         const Material &mat = cell_is_jaw[c] ? jaw_material : material;
 
@@ -506,7 +559,7 @@ namespace hybeam
               const unsigned int n = lex_to_node[lex];
               return node_X[dofs[n * dim + d]][d] + ue[n * dim + d];
             };
-            double l = std::numeric_limits<double>::max();
+            double l2 = std::numeric_limits<double>::max();
             if constexpr (dim == 2)
               {
                 for (unsigned int j = 0; j < p; ++j)
@@ -515,10 +568,10 @@ namespace hybeam
                       const unsigned int a = i + np * j, b = a + 1, c = a + np, d4 = c + 1;
                       const double d1x = x_of(d4, 0) - x_of(a, 0), d1y = x_of(d4, 1) - x_of(a, 1);
                       const double d2x = x_of(c, 0) - x_of(b, 0), d2y = x_of(c, 1) - x_of(b, 1);
-                      const double area = 0.5 * std::abs(d1x * d2y - d1y * d2x);
-                      const double dmax =
-                        std::sqrt(std::max(d1x * d1x + d1y * d1y, d2x * d2x + d2y * d2y));
-                      l = std::min(l, area / dmax);
+                      const double area = 0.5 * (d1x * d2y - d1y * d2x);
+                      const double dmax2 =
+                        std::max(d1x * d1x + d1y * d1y, d2x * d2x + d2y * d2y);
+                      l2 = std::min(l2, area * area / dmax2);
                     }
               }
             else
@@ -537,39 +590,54 @@ namespace hybeam
                               double s2 = 0.;
                               for (unsigned int d = 0; d < 3; ++d)
                                 s2 += (x_of(a, d) - x_of(b, d)) * (x_of(a, d) - x_of(b, d));
-                              l = std::min(l, std::sqrt(s2));
+                              l2 = std::min(l2, s2);
                             }
                       }
               }
-            min_dt = std::min(min_dt, l / c_wave);
+            res.length2 = l2;
           }
 
-        bool   erode       = false;
-        double cell_int    = 0., cell_plastic = 0.;
-        for (unsigned int q = 0; q < n_q; ++q)
-          {
-            const double *gN = &grad_N[((c * n_q) + q) * n_nodes * dim];
-            const double  w  = JxW[c * n_q + q];
-            double        Gu[dim][dim] = {}, Gv[dim][dim] = {};
-            for (unsigned int n = 0; n < n_nodes; ++n)
+        // Gradients at all points: G[i][j][q] = sum_n u_n,i dN_n/dX_j (q).
+        for (unsigned int i = 0; i < dim; ++i)
+          for (unsigned int j = 0; j < dim; ++j)
+            for (unsigned int q = 0; q < QS; ++q)
+              {
+                Gu[i][j][q] = 0.;
+                Gv[i][j][q] = 0.;
+              }
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          for (unsigned int j = 0; j < dim; ++j)
+            {
+              const double *g = gN + (n * dim + j) * QS;
               for (unsigned int i = 0; i < dim; ++i)
                 {
                   const double un = ue[n * dim + i], vn = ve[n * dim + i];
-                  for (unsigned int j = 0; j < dim; ++j)
+                  for (unsigned int q = 0; q < QS; ++q)
                     {
-                      Gu[i][j] += un * gN[n * dim + j];
-                      Gv[i][j] += vn * gN[n * dim + j];
+                      Gu[i][j][q] += un * g[q];
+                      Gv[i][j][q] += vn * g[q];
                     }
                 }
-            double P[dim][dim];
+            }
+
+        bool   erode    = false;
+        double cell_int = 0., cell_plastic = 0.;
+        for (unsigned int q = 0; q < QS; ++q)
+          for (unsigned int i = 0; i < dim; ++i)
+            for (unsigned int j = 0; j < dim; ++j)
+              Pw[i][j][q] = 0.;
+        for (unsigned int q = 0; q < n_qp; ++q)
+          {
+            const double w = wq[q];
+            double       P[dim][dim];
             if (linear_elastic)
               {
                 double tr = 0.;
                 for (unsigned int i = 0; i < dim; ++i)
-                  tr += Gu[i][i];
+                  tr += Gu[i][i][q];
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
-                    P[i][j] = G * (Gu[i][j] + Gu[j][i]) + (i == j ? lam * tr : 0.);
+                    P[i][j] = G * (Gu[i][j][q] + Gu[j][i][q]) + (i == j ? lam * tr : 0.);
               }
             else
               {
@@ -577,8 +645,8 @@ namespace hybeam
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
                     {
-                      F[i][j]  = (i == j ? 1. : 0.) + Gu[i][j];
-                      Fm[i][j] = F[i][j] - 0.5 * dt * Gv[i][j];
+                      F[i][j]  = (i == j ? 1. : 0.) + Gu[i][j][q];
+                      Fm[i][j] = F[i][j] - 0.5 * dt * Gv[i][j][q];
                     }
                 const double J  = det<dim>(F);
                 const double Jm = det<dim>(Fm);
@@ -590,23 +658,12 @@ namespace hybeam
                         erode = true;
                         break;
                       }
-                    if (fault_message.empty())
+                    if (!res.fault)
                       {
-                        std::ostringstream s;
-                        Point<dim> xc;
-                        for (unsigned int n = 0; n < n_nodes; ++n)
-                          for (unsigned int d = 0; d < dim; ++d)
-                            xc[d] += (node_X[dofs[n * dim + d]][d] + ue[n * dim + d]) / n_nodes;
-                        if (std::isfinite(J))
-                          s << "inverted element (J = " << J << ") at x = " << xc
-                            << " (fem/erosion = false)";
-                        else
-                          s << "NaN or Inf in the FE displacement field (J = " << J
-                            << ") in the element at reference x = "
-                            << node_X[dofs[0]];
-                        fault_message = s.str();
+                        res.fault   = 1; // the message is written in the assembly
+                        res.fault_J = J;
                       }
-                    continue;
+                    continue; // no force from this point
                   }
                 inverse<dim>(F, J, Fi);
                 inverse<dim>(Fm, Jm, Fmi);
@@ -616,7 +673,7 @@ namespace hybeam
                     {
                       double s = 0.;
                       for (unsigned int k = 0; k < dim; ++k)
-                        s += Gv[i][k] * Fmi[k][j];
+                        s += Gv[i][k][q] * Fmi[k][j];
                       L[i][j] = s;
                     }
                 if (update_state)
@@ -631,7 +688,6 @@ namespace hybeam
                   for (unsigned int j = 0; j < dim; ++j)
                     sigma[i][j] = st.S[i][j] - (i == j ? st.p : 0.);
                 // Bulk viscosity in compression.
-                double qv  = 0.;
                 double trD = 0.;
                 for (unsigned int i = 0; i < dim; ++i)
                   trD += L[i][i];
@@ -639,54 +695,105 @@ namespace hybeam
                   {
                     const double l   = cell_length0[c] * std::sqrt(std::abs(J)) / p;
                     const double rho = mat.density() / J3;
-                    qv               = rho * l * (c2 * l * trD * trD - c1 * c_wave * trD);
+                    const double qv  = rho * l * (c2 * l * trD * trD - c1 * c_wave * trD);
                     visc_power += qv * (-trD) * J3 * w;
+                    for (unsigned int i = 0; i < dim; ++i)
+                      sigma[i][i] -= qv;
                   }
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
                     {
                       double s = 0.;
                       for (unsigned int k = 0; k < dim; ++k)
-                        s += (sigma[i][k] - (i == k ? qv : 0.)) * Fi[j][k];
+                        s += sigma[i][k] * Fi[j][k];
                       P[i][j] = J3 * s;
                     }
                 cell_int += st.w_int * w;
                 cell_plastic += st.w_p * w;
               }
-            for (unsigned int n = 0; n < n_nodes; ++n)
-              for (unsigned int i = 0; i < dim; ++i)
-                {
-                  double s = 0.;
-                  for (unsigned int j = 0; j < dim; ++j)
-                    s += P[i][j] * gN[n * dim + j];
-                  fe_loc[n * dim + i] += s * w;
-                }
+            for (unsigned int i = 0; i < dim; ++i)
+              for (unsigned int j = 0; j < dim; ++j)
+                Pw[i][j][q] = P[i][j] * w;
           }
+        res.erode         = erode;
+        res.internal      = cell_int;
+        res.plastic       = cell_plastic;
+        res.viscous_power = visc_power;
         if (erode && update_state)
+          continue; // no forces; the assembly erodes it
+
+        // Nodal forces f_n,i = sum_q sum_j Pw[i][j][q] dN_n/dX_j (q): four
+        // partial sums over the lanes q mod 4, added in a fixed order.
+        for (unsigned int n = 0; n < n_nodes; ++n)
+          for (unsigned int i = 0; i < dim; ++i)
+            {
+              double s[4] = {0., 0., 0., 0.};
+              for (unsigned int j = 0; j < dim; ++j)
+                {
+                  const double *g = gN + (n * dim + j) * QS;
+                  for (unsigned int q = 0; q < QS; q += 4)
+                    for (unsigned int k = 0; k < 4; ++k)
+                      s[k] += Pw[i][j][q + k] * g[q + k];
+                }
+              fe_loc[n * dim + i] = (s[0] + s[1]) + (s[2] + s[3]);
+            }
+      }
+    };
+    pool->parallel_for(cells.size(), cell_range);
+
+    // Assembly in cell order (the same sums for any number of threads).
+    double sum_internal = 0., sum_plastic = 0., visc_power = 0.;
+    double min_l2 = std::numeric_limits<double>::max(); // (element length)^2
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      {
+        const CellResult &res = cell_result[c];
+        if (!res.computed)
+          continue;
+        const unsigned int *dofs = &cell_dofs[c * n_dofs];
+        if (update_state)
+          min_l2 = std::min(min_l2, res.length2);
+        visc_power += res.viscous_power;
+        if (res.fault && fault_message.empty())
+          {
+            std::ostringstream s;
+            Point<dim>         xc;
+            for (unsigned int n = 0; n < n_nodes; ++n)
+              for (unsigned int d = 0; d < dim; ++d)
+                xc[d] += (node_X[dofs[n * dim + d]][d] + u_in.local_element(dofs[n * dim + d])) /
+                         n_nodes;
+            if (std::isfinite(res.fault_J))
+              s << "inverted element (J = " << res.fault_J << ") at x = " << xc
+                << " (fem/erosion = false)";
+            else
+              s << "NaN or Inf in the FE displacement field (J = " << res.fault_J
+                << ") in the element at reference x = " << node_X[dofs[0]];
+            fault_message = s.str();
+          }
+        if (res.erode && update_state)
           {
             // Sum the internal energy of all its points at the moment of erosion.
-            double e_int = 0., e_pl = 0.;
-            for (unsigned int q = 0; q < n_q; ++q)
+            CellData &cd    = cells[c];
+            double    e_int = 0., e_pl = 0.;
+            for (unsigned int q = 0; q < n_qp; ++q)
               {
-                e_int += cd.states[q].w_int * JxW[c * n_q + q];
-                e_pl += cd.states[q].w_p * JxW[c * n_q + q];
+                e_int += cd.states[q].w_int * JxW[c * n_qp + q];
+                e_pl += cd.states[q].w_p * JxW[c * n_qp + q];
               }
             cd.eroded = true;
             ++n_eroded;
-            {
-              Point<dim> centre;
-              for (unsigned int n = 0; n < n_nodes; ++n)
-                for (unsigned int d = 0; d < dim; ++d)
-                  centre[d] += node_X[dofs[n * dim + d]][d] / n_nodes;
-              eroded_centres.push_back(centre);
-              first_erosion = std::min(first_erosion, current_time);
-            }
+            Point<dim> centre;
+            for (unsigned int n = 0; n < n_nodes; ++n)
+              for (unsigned int d = 0; d < dim; ++d)
+                centre[d] += node_X[dofs[n * dim + d]][d] / n_nodes;
+            eroded_centres.push_back(centre);
+            first_erosion = std::min(first_erosion, current_time);
             eroded_energy += e_int;
             eroded_plastic += e_pl;
             continue;
           }
-        sum_internal += cell_int;
-        sum_plastic += cell_plastic;
+        sum_internal += res.internal;
+        sum_plastic += res.plastic;
+        const double *fe_loc = &cell_force[c * n_dofs];
         for (unsigned int i = 0; i < n_dofs; ++i)
           f_out.local_element(dofs[i]) += fe_loc[i];
       }
@@ -696,7 +803,7 @@ namespace hybeam
         internal_energy_local = sum_internal;
         plastic_energy_local  = sum_plastic;
         viscous_work += visc_power * dt;
-        dt_critical = Utilities::MPI::min(min_dt, comm);
+        dt_critical = Utilities::MPI::min(std::sqrt(min_l2) / c_wave, comm);
       }
   }
 

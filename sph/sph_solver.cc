@@ -7,7 +7,14 @@
 #include <hybeam/core/exceptions.h>
 #include <hybeam/sph/sph_solver.h>
 
+// GCC 12 warns about `__m512d __Y = __Y;` in its own AVX-512 intrinsics
+// headers when Eigen's packet code is inlined (-march=native on an AVX-512
+// machine); a false positive in system headers, silenced for this include.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Dense>
+#pragma GCC diagnostic pop
 
 #include <algorithm>
 #include <cstdlib>
@@ -269,7 +276,7 @@ namespace hybeam
     : params(parameters)
     , geometry(geometry)
     , material(material)
-    , pool(std::make_unique<sph::ThreadPool>(parameters.threads))
+    , pool(std::make_unique<ThreadPool>(parameters.threads))
   {
     HYBEAM_CHECK_INPUT(dim == 3 || material.stress_state() != StressState::three_dimensional,
                        "sph: a 2D model needs material stress state plane stress or plane strain.");
@@ -522,7 +529,7 @@ namespace hybeam
     // second core gives there (cases/long_beam, 928 particles: 5.1 s on one
     // thread, 6.3 s on two). Results do not depend on it.
     if (params.threads == 0 && x.size() < min_particles_per_extra_thread && pool->n_threads() > 1)
-      pool = std::make_unique<sph::ThreadPool>(1);
+      pool = std::make_unique<ThreadPool>(1);
     rebuild_neighbour_lists();
   }
 
@@ -704,7 +711,7 @@ namespace hybeam
     if (x_at_build.size() != x.size())
       return true;
     const double      lim = 0.25 * std::pow(params.neighbour_skin * params.dx, 2);
-    const std::size_t nb  = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    const std::size_t nb  = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<unsigned char> flag(nb, 0);
     pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
@@ -892,7 +899,7 @@ namespace hybeam
     for (unsigned int d = 0; d < dim; ++d)
       v_patch[d] = s * vp.velocity[d];
 
-    const std::size_t   nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    const std::size_t   nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<double> dke(nb, 0.);
     pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double acc = 0.;
@@ -978,8 +985,8 @@ namespace hybeam
 
     const std::size_t N       = n_particles();
     const std::size_t P       = pair_i.size();
-    const std::size_t nb      = sph::ThreadPool::n_blocks(N, block_size);
-    const std::size_t npb     = sph::ThreadPool::n_blocks(P, block_size);
+    const std::size_t nb      = ThreadPool::n_blocks(N, block_size);
+    const std::size_t npb     = ThreadPool::n_blocks(P, block_size);
     const bool        pstress = material.stress_state() == StressState::plane_stress;
     const auto        correction = params.gradient_correction;
     const double      thr     = params.correction_threshold;
@@ -1324,7 +1331,7 @@ namespace hybeam
     });
 
     // (4) Contact candidates (non-spring pairs within dx): compression-only.
-    const std::size_t   ncb = sph::ThreadPool::n_blocks(cand_i.size(), block_size);
+    const std::size_t   ncb = ThreadPool::n_blocks(cand_i.size(), block_size);
     std::vector<double> cpot2(ncb, 0.);
     pool->for_blocks(cand_i.size(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double pc = 0.;
@@ -1483,7 +1490,7 @@ namespace hybeam
   double
   SPHSolver<dim>::critical_time_step() const
   {
-    const std::size_t   nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    const std::size_t   nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<double> dtb(nb, std::numeric_limits<double>::infinity());
     pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double d = std::numeric_limits<double>::infinity();
@@ -1503,7 +1510,7 @@ namespace hybeam
   EnergyReport
   SPHSolver<dim>::energies() const
   {
-    const std::size_t                  nb = sph::ThreadPool::n_blocks(n_particles(), block_size);
+    const std::size_t                  nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<std::array<double, 3>> part(nb, {{0., 0., 0.}});
     pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       std::array<double, 3> s = {{0., 0., 0.}};

@@ -102,8 +102,9 @@ namespace hybeam
         return s.str();
       }
 
-      // Thread counts do not change results (sph/threads: the thread pool
-      // is deterministic), so they do not invalidate a cached run.
+      // Thread counts do not change results (sph/threads, fem/threads: the
+      // thread pools are deterministic), so they do not invalidate a cached
+      // run.
       std::string
       without_thread_entries(const std::string &text)
       {
@@ -148,8 +149,9 @@ namespace hybeam
         name = RunFolder::case_name_from_file(opts.case_file);
       // Each child may use cores / jobs threads, unless the user chose.
       const unsigned int threads = std::max(1u, available_cores() / pool.n_jobs());
-      if (!user_sets(opts.overrides, "sph/threads"))
-        thread_overrides.push_back("sph/threads=" + std::to_string(threads));
+      for (const std::string path : {"sph/threads", "fem/threads"})
+        if (!user_sets(opts.overrides, path))
+          thread_overrides.push_back(path + "=" + std::to_string(threads));
     }
 
     std::string

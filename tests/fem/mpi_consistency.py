@@ -15,6 +15,11 @@ diff = max(abs(a - b) for a, b in zip(one["midspan_uy"], two["midspan_uy"]))
 check(diff <= 1e-10 * scale,
       f"midspan deflection, 1 vs 2 ranks: max difference {diff:.3e} m, relative "
       f"{diff/scale:.3e} (tolerance 1e-10)")
+# The time step follows the current element lengths, whose last bits depend
+# on the order of the nodal sums (the partition); history.csv prints 12
+# significant digits, so the times may differ by one unit in the last digit.
+# Same tolerance as the deflection (issue 4: 1e-10 relative).
 dt = max(abs(a - b) for a, b in zip(one["time"], two["time"]))
-check(dt <= 1e-12 * one["time"][-1], f"same times (max difference {dt:.2e} s)")
+check(dt <= 1e-10 * one["time"][-1], f"same times (max difference {dt:.2e} s, tolerance "
+      f"{1e-10 * one['time'][-1]:.1e} s)")
 finish()

@@ -11,6 +11,7 @@
 #include <hybeam/core/geometry.h>
 #include <hybeam/core/material.h>
 #include <hybeam/core/striker.h>
+#include <hybeam/core/thread_pool.h>
 #include <hybeam/fem/mesh.h>
 
 #include <array>
@@ -50,6 +51,7 @@ namespace hybeam
       double         linear_viscosity  = 0.06;
       double         quadratic_viscosity = 1.2;
       unsigned int   power_iterations  = 60;
+      unsigned int   threads           = 0; ///< element-loop threads; 0: cores / MPI ranks
       MeshParameters mesh;
 
       static void
@@ -210,6 +212,12 @@ namespace hybeam
     {
       return cells;
     }
+    /// Threads of the element loop (fem/threads, after setup()).
+    unsigned int
+    n_threads() const
+    {
+      return pool ? pool->n_threads() : 1;
+    }
     const Parameters &
     get_parameters() const
     {
@@ -258,7 +266,7 @@ namespace hybeam
     void
     internal_forces(double dt, bool update_state, const Vector &u_in, const Vector &v_in,
                     Vector &f_out, bool linear_elastic);
-    template <unsigned int n_nodes>
+    template <unsigned int n_nodes, unsigned int n_qp>
     void
     internal_forces_nn(double dt, bool update_state, const Vector &u_in, const Vector &v_in,
                        Vector &f_out, bool linear_elastic);
@@ -279,11 +287,26 @@ namespace hybeam
     // Precomputed per locally owned cell: local dof indices (into the
     // local part + ghosts of the vectors), reference gradients and weights.
     std::vector<unsigned int> cell_dofs;  ///< [cell][node*dim + d]
-    std::vector<double>       grad_N;     ///< [cell][q][node][dim]
+    std::vector<double>       grad_N;     ///< [cell][node][dim][q], q padded to q_stride
+    unsigned int              q_stride = 0; ///< n_q rounded up to a multiple of 4
     std::vector<double>       JxW;        ///< [cell][q], times thickness in 2D
     std::vector<unsigned char> cell_is_jaw;
     std::vector<CellData>     cells;
     std::vector<double>       cell_length0; ///< reference element length
+
+    // Threads of the element loop (fem/threads). Each cell's results go to
+    // its own slot and are added in cell order afterwards, so the numbers do
+    // not depend on the thread count.
+    struct CellResult
+    {
+      double        internal = 0., plastic = 0., viscous_power = 0.;
+      double        length2 = 0.; ///< (element length)^2 of this step
+      double        fault_J = 0.; ///< J at the first failed point
+      unsigned char computed = 0, erode = 0, fault = 0;
+    };
+    std::unique_ptr<ThreadPool> pool;
+    std::vector<double>         cell_force;  ///< [cell][n_dofs] scratch of the element loop
+    std::vector<CellResult>     cell_result; ///< [cell] scratch of the element loop
     std::vector<unsigned int> lex_to_node;  ///< lexicographic -> FE_Q node index
 
     // Boundary dofs (local indices): fixed, prescribed, contact candidates.

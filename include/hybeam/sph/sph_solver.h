@@ -10,7 +10,7 @@
 #include <hybeam/core/material.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/sph/kernel.h>
-#include <hybeam/sph/thread_pool.h>
+#include <hybeam/core/thread_pool.h>
 
 #include <array>
 #include <cstdint>
@@ -473,7 +473,7 @@ namespace hybeam
     double             ks               = 1.; ///< kernel mass per particle mass: 1/breadth in 2D, 1 in 3D
     std::array<double, 2 * 3> bounds{};       ///< domain bounds incl. margin
 
-    std::unique_ptr<sph::ThreadPool> pool;
+    std::unique_ptr<ThreadPool> pool;
 
     // Particles (SoA).
     std::vector<dealii::Tensor<1, dim>> X, x, v, f_total, x_at_build, xsph_dv;

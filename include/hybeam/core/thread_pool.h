@@ -1,0 +1,103 @@
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace hybeam
+{
+  /**
+   * A small persistent pool of std::threads with static partitioning.
+   *
+   * The SPH and FE loops are written so that every output element (a
+   * particle, a pair, a cell, a block of a reduction) is computed by exactly
+   * one task from inputs that do not change during the loop; the split
+   * between threads therefore never changes a result. Reductions go through fixed-size
+   * blocks (for_blocks), whose partial results are combined in block
+   * order by the caller, so sums do not depend on the thread count.
+   *
+   * Own threads rather than TBB: deal.II's MPI_InitFinalize may limit TBB
+   * to one thread (the test main does), while the `sph/threads` and
+   * `fem/threads` parameters must be honoured so that 1 and 2 threads can be
+   * compared in one process.
+   */
+  class ThreadPool
+  {
+  public:
+    /// @p n_threads = 0: std::thread::hardware_concurrency().
+    explicit ThreadPool(unsigned int n_threads = 1);
+    ~ThreadPool();
+    ThreadPool(const ThreadPool &) = delete;
+    ThreadPool &
+    operator=(const ThreadPool &) = delete;
+
+    unsigned int
+    n_threads() const
+    {
+      return n_workers + 1;
+    }
+
+    /// f(begin, end) on contiguous chunks of [0, n), one per thread.
+    template <typename F>
+    void
+    parallel_for(const std::size_t n, const F &f)
+    {
+      const unsigned int nt = n < 2 * n_threads() ? 1 : n_threads();
+      if (nt == 1)
+        {
+          if (n > 0)
+            f(std::size_t(0), n);
+          return;
+        }
+      run([&](const unsigned int t) {
+        const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+        if (b < e)
+          f(b, e);
+      });
+    }
+
+    /// f(block, begin, end) for the blocks [k*block_size, (k+1)*block_size)
+    /// of [0, n); a thread takes a contiguous range of blocks.
+    template <typename F>
+    void
+    for_blocks(const std::size_t n, const std::size_t block_size, const F &f)
+    {
+      const std::size_t n_blocks = (n + block_size - 1) / block_size;
+      parallel_for(n_blocks, [&](const std::size_t b0, const std::size_t b1) {
+        for (std::size_t k = b0; k < b1; ++k)
+          f(k, k * block_size, std::min(n, (k + 1) * block_size));
+      });
+    }
+
+    static std::size_t
+    n_blocks(const std::size_t n, const std::size_t block_size)
+    {
+      return (n + block_size - 1) / block_size;
+    }
+
+  private:
+    /// Run task(t) for t = 0..n_threads()-1, t = 0 on the calling thread.
+    /// Rethrows the first exception (by thread number) after all finished.
+    void
+    run(const std::function<void(unsigned int)> &task);
+    void
+    worker(unsigned int t);
+
+    unsigned int                             n_workers = 0;
+    std::vector<std::thread>                 threads;
+    std::mutex                               mutex;
+    std::condition_variable                  wake, done;
+    const std::function<void(unsigned int)> *current = nullptr;
+    std::size_t                              generation = 0;
+    unsigned int                             n_running  = 0;
+    bool                                     stopping   = false;
+    std::atomic<std::size_t>                 published{0}; ///< generation, readable without the lock
+    std::atomic<unsigned int>                remaining{0}; ///< workers still running, without the lock
+    std::vector<std::exception_ptr>          errors;
+  };
+} // namespace hybeam
