@@ -101,47 +101,79 @@ namespace hybeam
   {
     // Largest fraction of the zone's ligament bins that hold a failed point
     // within one x window of width `window`, and the x extent of the
-    // failed points in that window. Points sorted by x; two pointers.
+    // failed points in that window. Points sorted by x; two pointers. A
+    // point of the bin size marks its own bin; a taller one (an eroded FE
+    // cell among particle-spacing bins) also every bin whose centre lies
+    // within half its height of it.
     struct Coverage
     {
       double fraction = 0., x_min = 0., x_max = 0.;
     };
 
+    struct FailedPoint
+    {
+      dealii::Point<2> p;
+      double           size; ///< height of the material it stands for [m]
+    };
+
     Coverage
-    best_window_coverage(std::vector<dealii::Point<2>> pts,
-                         const FailureZones::Zone &     zone,
-                         const double                   resolution,
-                         const double                   window)
+    best_window_coverage(std::vector<FailedPoint>  pts,
+                         const FailureZones::Zone &zone,
+                         const double              resolution,
+                         const double              window)
     {
       Coverage c;
       if (pts.empty())
         return c;
-      const double lig = zone.ligament();
+      const double       lig = zone.ligament();
       const unsigned int n_bins =
         std::max(1u, static_cast<unsigned int>(std::lround(lig / resolution)));
-      auto bin_of = [&](const dealii::Point<2> &p) {
-        const double s = lig > 0 ? (p[1] - zone.y_min) / lig : 0.;
-        const long   b = static_cast<long>(std::floor(s * n_bins));
-        return static_cast<unsigned int>(std::clamp<long>(b, 0, n_bins - 1));
+      const long   last = static_cast<long>(n_bins) - 1;
+      const double bin  = lig / n_bins;
+      // The bins [lo, hi] a point marks.
+      auto bins_of = [&](const FailedPoint &f) {
+        const double y = f.p[1] - zone.y_min;
+        const double s = lig > 0 ? y / lig : 0.;
+        long         lo = std::clamp<long>(static_cast<long>(std::floor(s * n_bins)), 0, last);
+        long         hi = lo;
+        if (lig > 0 && f.size > resolution * (1. + 1e-9))
+          {
+            // bin k's centre (k + 1/2) bin lies within size/2 of y
+            const long k0 = static_cast<long>(std::ceil((y - 0.5 * f.size) / bin - 0.5 - 1e-9));
+            const long k1 = static_cast<long>(std::floor((y + 0.5 * f.size) / bin - 0.5 + 1e-9));
+            lo = std::min(lo, std::clamp<long>(k0, 0, last));
+            hi = std::max(hi, std::clamp<long>(k1, 0, last));
+          }
+        return std::make_pair(static_cast<unsigned int>(lo), static_cast<unsigned int>(hi));
       };
       std::sort(pts.begin(), pts.end(), [](const auto &a, const auto &b) {
-        return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
+        return a.p[0] < b.p[0] || (a.p[0] == b.p[0] && a.p[1] < b.p[1]);
       });
       std::vector<unsigned int> count(n_bins, 0);
       unsigned int              filled = 0, best = 0;
-      std::size_t               lo = 0;
+      auto                      add = [&](const FailedPoint &f) {
+        const auto [lo, hi] = bins_of(f);
+        for (unsigned int k = lo; k <= hi; ++k)
+          if (count[k]++ == 0)
+            ++filled;
+      };
+      auto remove = [&](const FailedPoint &f) {
+        const auto [lo, hi] = bins_of(f);
+        for (unsigned int k = lo; k <= hi; ++k)
+          if (--count[k] == 0)
+            --filled;
+      };
+      std::size_t lo = 0;
       for (std::size_t hi = 0; hi < pts.size(); ++hi)
         {
-          if (count[bin_of(pts[hi])]++ == 0)
-            ++filled;
-          while (pts[hi][0] - pts[lo][0] > window)
-            if (--count[bin_of(pts[lo++])] == 0)
-              --filled;
+          add(pts[hi]);
+          while (pts[hi].p[0] - pts[lo].p[0] > window)
+            remove(pts[lo++]);
           if (filled > best)
             {
               best    = filled;
-              c.x_min = pts[lo][0];
-              c.x_max = pts[hi][0];
+              c.x_min = pts[lo].p[0];
+              c.x_max = pts[hi].p[0];
             }
         }
       c.fraction = double(best) / n_bins;
@@ -165,9 +197,21 @@ namespace hybeam
     // window of 2H (a 45-degree crack through the whole thickness fits).
     const double window = std::max(2. * H, 2. * evidence.resolution);
 
-    std::vector<std::vector<dealii::Point<2>>> per_zone(zones.zones().size());
-    for (const auto &p : evidence.failed_points)
-      per_zone[zones.zone_of(p)].push_back(p);
+    HYBEAM_CHECK_INPUT(evidence.point_size.empty() ||
+                         evidence.point_size.size() == evidence.failed_points.size(),
+                       "failure classifier: ",
+                       evidence.point_size.size(),
+                       " point sizes for ",
+                       evidence.failed_points.size(),
+                       " failed points; allowed: none or one per point.");
+    std::vector<std::vector<FailedPoint>> per_zone(zones.zones().size());
+    for (std::size_t k = 0; k < evidence.failed_points.size(); ++k)
+      {
+        const auto & p    = evidence.failed_points[k];
+        const double size = evidence.point_size.empty() ? evidence.resolution :
+                                                          evidence.point_size[k];
+        per_zone[zones.zone_of(p)].push_back({p, size});
+      }
 
     FailureReport r;
     r.n_failed_points = evidence.failed_points.size();

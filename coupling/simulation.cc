@@ -456,6 +456,27 @@ namespace hybeam
     const std::vector<Point<dim>> broken =
       model.sph ? model.sph->broken_spring_reference_positions() : std::vector<Point<dim>>();
     const double t_break = model.sph ? model.sph->first_break_time() : -1.;
+    // Pseudo-spring SPH separates material without breaking a spring when
+    // the two particles of an intact spring move apart beyond the kernel
+    // support 2h: the pair then carries no force (its kernel weight and
+    // gradient are zero). A crack opened that way is failed material as
+    // much as one of broken springs (a notch crack at dx = 1 mm ran through
+    // the ligament with springs of damage 0.6 stretched to 8 dx), so the
+    // classifier takes both; reference midpoints, as for broken springs.
+    std::vector<Point<dim>> separated;
+    if (model.sph && model.sph_params.neighbours == SPHSolver<dim>::Neighbours::pseudo_spring)
+      {
+        const auto & sp    = *model.sph;
+        const double reach = 2. * sp.smoothing_length();
+        for (std::size_t k = 0; k < sp.n_springs(); ++k)
+          if (sp.spring_factor(k) > 0.)
+            {
+              const auto [i, j] = sp.spring_pair(k);
+              if ((sp.position(i) - sp.position(j)).norm() >= reach)
+                separated.push_back(
+                  Point<dim>(0.5 * (sp.reference_position(i) + sp.reference_position(j))));
+            }
+      }
 
     // Energy partition (issue 7): plastic work by zone (FailureZones: notch,
     // supports, under the striker, elsewhere), and "fracture", the plastic
@@ -485,13 +506,21 @@ namespace hybeam
             zw[sp.n_broken_springs_of(i) > 0 ? nz : zones.zone_of(Point<2>(X[0], X[1]))] += w;
           }
       }
-    std::vector<Point<dim>> failed = eroded;
-    failed.insert(failed.end(), broken.begin(), broken.end());
-    const double resolution =
-      model.sph ? model.sph_params.dx :
-                  model.geometry.height() / model.fe_params.mesh.elements_through_thickness;
-    FailureEvidence evidence = make_failure_evidence(failed, resolution, model.striker);
-    evidence.beam_bottom_y   = r.midspan_u[1];
+    // The failed points of each side with their own size: an eroded cell
+    // stands for an element height, a broken spring for a particle spacing
+    // (a hybrid run has both; the bins are the finer of the two).
+    FailureEvidence evidence =
+      make_failure_evidence(std::vector<Point<dim>>(), 0., model.striker);
+    if (model.fe)
+      add_failed_points(evidence,
+                        eroded,
+                        model.geometry.height() / model.fe_params.mesh.elements_through_thickness);
+    if (model.sph)
+      {
+        add_failed_points(evidence, broken, model.sph_params.dx);
+        add_failed_points(evidence, separated, model.sph_params.dx);
+      }
+    evidence.beam_bottom_y = r.midspan_u[1];
     const FailureReport failure = classify_failure(model.geometry, model.striker, evidence);
     const double     wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
@@ -537,6 +566,7 @@ namespace hybeam
                            num(eroded[0][0]) + ", " + num(eroded[0][1]))
       << "],\n"
       << "  \"broken_springs\": " << broken.size() << ",\n"
+      << "  \"separated_springs\": " << separated.size() << ",\n"
       << "  \"first_break_time\": " << (t_break >= 0 ? num(t_break) : std::string("null"))
       << ",\n"
       << "  \"first_broken_spring\": ["

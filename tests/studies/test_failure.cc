@@ -289,3 +289,38 @@ TEST(FailureClassifier, BadResolutionAndJson)
                           "\"crack_length\": 0.006", "\"failure_zones\": ["})
     EXPECT_NE(j.find(key), std::string::npos) << key << " in\n" << j;
 }
+
+TEST(FailureClassifier, MixedResolutionOfAHybridRun)
+{
+  // A hybrid run: broken springs at the particle spacing 0.5 mm (the bins)
+  // and eroded FE cells 1 mm high. A column of eight eroded cells through
+  // the thickness at the left support fills every 0.5 mm bin: torn. (With
+  // one bin per cell centre it filled 8 of 16, "partial failure".)
+  const Beam      b("none");
+  FailureEvidence e = evidence(-20.);
+  e.resolution      = 0.;
+  std::vector<dealii::Point<2>> cells, springs;
+  for (int k = 0; k < 8; ++k)
+    cells.emplace_back(-0.0795, (k + 0.5) * 0.001);
+  springs.emplace_back(0.0005, 0.0075); // a broken spring under the striker
+  add_failed_points(e, cells, 0.001);
+  add_failed_points(e, springs, 0.0005);
+  EXPECT_DOUBLE_EQ(e.resolution, 0.0005);
+  ASSERT_EQ(e.point_size.size(), 9u);
+  auto r = classify_failure(b.geometry, b.striker, e);
+  EXPECT_EQ(r.mode, "tearing at support");
+  EXPECT_NEAR(zone(r, "left support").coverage, 1., 1e-12);
+  EXPECT_NEAR(zone(r, "under striker").coverage, 1. / 16., 1e-12);
+  // Six of the eight cells: 12 of 16 bins, partial.
+  FailureEvidence p = evidence(-20.);
+  p.resolution      = 0.;
+  cells.resize(6);
+  add_failed_points(p, springs, 0.0005);
+  add_failed_points(p, cells, 0.001);
+  r = classify_failure(b.geometry, b.striker, p);
+  EXPECT_EQ(r.mode, "partial failure");
+  EXPECT_NEAR(zone(r, "left support").coverage, 0.75, 1e-12);
+  // Sizes that do not match the points are refused.
+  p.point_size.pop_back();
+  EXPECT_THROW(classify_failure(b.geometry, b.striker, p), InputError);
+}

@@ -5,6 +5,7 @@
 #include <hybeam/core/geometry.h>
 #include <hybeam/core/striker.h>
 
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -23,7 +24,16 @@ namespace hybeam
   struct FailureEvidence
   {
     std::vector<dealii::Point<2>> failed_points; ///< reference (x, y) [m]
-    double resolution = 0.;                      ///< spacing or element size [m], > 0
+    /// The finest spacing or element size of the evidence [m], > 0: the
+    /// size of the ligament bins.
+    double resolution = 0.;
+    /// The height of the material each failed point stands for [m] (an
+    /// eroded cell's height, a particle spacing), one per point; empty: every
+    /// point has the height @p resolution. A point taller than @p resolution
+    /// (an eroded FE cell in a hybrid run, whose bins are the particle
+    /// spacing) covers every ligament bin whose centre lies within half its
+    /// height of it.
+    std::vector<double> point_size;
     double striker_initial_vy = 0.;              ///< [m/s], negative = moving down
     double striker_final_vy   = 0.;              ///< [m/s]
     /// Lowest y the striker nose reached at the end [m]; NaN: not known.
@@ -55,6 +65,29 @@ namespace hybeam
     e.striker_final_vy   = striker.velocity[1];
     e.striker_lowest_y   = striker.lowest_y();
     return e;
+  }
+
+  /**
+   * Add failed points of one source (eroded cells of size @p size through
+   * the thickness, or broken springs of a particle spacing @p size) to
+   * @p evidence: evidence.resolution becomes the smaller of the two, and
+   * every point keeps its own size (FailureEvidence::point_size). A hybrid
+   * run adds both sources. @p size must be > 0.
+   */
+  template <int dim>
+  void
+  add_failed_points(FailureEvidence &                      evidence,
+                    const std::vector<dealii::Point<dim>> &failed,
+                    const double                           size)
+  {
+    if (evidence.point_size.size() != evidence.failed_points.size())
+      evidence.point_size.assign(evidence.failed_points.size(), evidence.resolution);
+    for (const auto &p : failed)
+      {
+        evidence.failed_points.emplace_back(p[0], p[1]);
+        evidence.point_size.push_back(size);
+      }
+    evidence.resolution = evidence.resolution > 0 ? std::min(evidence.resolution, size) : size;
   }
 
   /**
