@@ -66,11 +66,27 @@ namespace hybeam
     write_with(Writer *writer, const std::string &file_name)
     {
       const std::string tmp = file_name + ".tmp";
-      writer->SetFileName(tmp.c_str());
       writer->SetDataModeToBinary();
       writer->SetCompressorTypeToZLib();
-      const int ok = writer->Write();
-      HYBEAM_CHECK_INPUT(ok == 1 && writer->GetErrorCode() == 0,
+      // VTK writes into memory and the file is written here: when VTK's own
+      // write to a file fails (disk full), it deletes a pointer that it never
+      // set (VTK 9.2, vtkXMLUnstructuredDataWriter::WriteAPiece in binary
+      // inline mode: DeletePositionArrays), which crashes or corrupts the
+      // heap (found by AddressSanitizer in robustness.disk_full).
+      writer->WriteToOutputStringOn();
+      const bool encoded = writer->Write() == 1 && writer->GetErrorCode() == 0;
+      bool written = false;
+      if (encoded)
+        {
+          std::ofstream out(tmp, std::ios::binary);
+          const std::string &text = writer->GetOutputString();
+          out.write(text.data(), static_cast<std::streamsize>(text.size()));
+          out.close();
+          written = !out.fail();
+          if (!written)
+            std::remove(tmp.c_str());
+        }
+      HYBEAM_CHECK_INPUT(written,
                          "cannot write '",
                          file_name,
                          "' (disk full or folder not writable?).");
