@@ -1,9 +1,8 @@
 // The `hybeam` command. Thin on purpose: initialise MPI, hand the arguments
 // to the sub-command table (commands.cc), and turn every error into a
 // message and an exit code.
-#include <deal.II/base/mpi.h>
-
 #include <hybeam/core/exceptions.h>
+#include <hybeam/core/mpi_session.h>
 #include <hybeam/core/parameters.h>
 
 #include <hybeam/io/history.h>
@@ -18,7 +17,7 @@ main(int argc, char **argv)
 {
   try
     {
-      dealii::Utilities::MPI::MPI_InitFinalize mpi(argc, argv);
+      hybeam::MpiSession mpi(argc, argv);
       try
         {
           return hybeam::app::dispatch(std::vector<std::string>(argv + 1, argv + argc));

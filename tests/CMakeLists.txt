@@ -85,3 +85,59 @@ foreach(_t io.paraview robustness.kill9)
     set_tests_properties(${_t} PROPERTIES RESOURCE_LOCK paraview)
   endif()
 endforeach()
+
+# Label `sanitize`: what scripts/test-sanitize (and so CI) runs in the
+# sanitized build, `ctest -L sanitize -LE slow`. Under AddressSanitizer and
+# UndefinedBehaviorSanitizer a physics run takes 5 to 20 times as long as in
+# Release, and the whole suite would not fit in CI's time next to the Release
+# run. So the label has every Google Test executable, the cli, robustness,
+# cases, io tests and the shorter physics and studies tests; the physics
+# tests below, each minutes long there, are left out (their solvers run in
+# the tests that stay: the other SPH Google Tests, fuzz (FE), io.restart (all
+# modes), coupling.pulse (hybrid), fem.mpi_consistency (FE on 2 ranks)).
+# sph.test_sph_waves (bar wave and oscillating plate, both neighbour modes)
+# alone took 15 minutes there. `ctest -LE slow` in the sanitized build runs
+# them all.
+set(_not_sanitize_label
+  sph.test_sph_waves
+  fem.cantilever fem.clamped_beam fem.notched_beam_failure fem.threads
+  coupling.notched_beam coupling.three_modes coupling.vibration
+  studies.sweep_notch_depth studies.failure_modes)
+get_property(_all_tests DIRECTORY PROPERTY TESTS)
+foreach(_t ${_all_tests})
+  if(NOT _t IN_LIST _not_sanitize_label)
+    set_property(TEST ${_t} APPEND PROPERTY LABELS sanitize)
+  endif()
+endforeach()
+
+# The sanitized build (HYBEAM_SANITIZE=ON, scripts/test-sanitize): every test
+# runs with these sanitizer options, so plain ctest in that folder checks the
+# same way. An error, undefined behaviour or a leak aborts the program
+# (SIGABRT) with the report on stderr; the test fails on that exit, or on a
+# report in its output when a script test did not look at the exit code of
+# the command it ran. Leaks are checked at the end of main(), before
+# MPI_Finalize (hybeam::MpiSession); sanitize/lsan.supp names Open MPI's own
+# allocations. Timeouts are 3 times longer (ctest's default is 1500 s); the
+# fuzz test makes 100 mutated cases instead of 300 (each run starts MPI and
+# deal.II, which takes 2-3 times as long there) and bounds each run to 600 s
+# instead of 120 s (a truncated case file is the default case, about 10
+# times slower there than in Release).
+if(HYBEAM_SANITIZE)
+  set(_asan "abort_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1")
+  set(_ubsan "print_stacktrace=1:halt_on_error=1:abort_on_error=1")
+  set(_lsan "suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitize/lsan.supp:print_suppressions=0")
+  foreach(_t ${_all_tests})
+    get_test_property(${_t} TIMEOUT _timeout)
+    if(NOT _timeout)
+      set(_timeout 1500)
+    endif()
+    math(EXPR _timeout "3 * ${_timeout}")
+    set_tests_properties(${_t} PROPERTIES TIMEOUT ${_timeout}
+      ENVIRONMENT "ASAN_OPTIONS=${_asan};UBSAN_OPTIONS=${_ubsan};LSAN_OPTIONS=${_lsan}"
+      FAIL_REGULAR_EXPRESSION "ERROR: (Address|Leak)Sanitizer|: runtime error: ")
+  endforeach()
+  if(TEST robustness.fuzz)
+    set_property(TEST robustness.fuzz APPEND PROPERTY ENVIRONMENT HYBEAM_FUZZ_RUNS=100
+                 HYBEAM_FUZZ_TIMEOUT=600)
+  endif()
+endif()

@@ -34,10 +34,21 @@ def run(case_file, *sets, name=None, expect=0, mpi=0, timeout=1800, extra=()):
     if p.returncode != expect:
         print(" ".join(cmd))
         print(p.stdout[-3000:])
-        print(p.stderr[-3000:])
+        print(stderr_tail(p.stderr))
         raise SystemExit(f"hybeam exited {p.returncode}, expected {expect}")
     stem = os.path.splitext(os.path.basename(case_file))[0]
     return os.path.join(out, stem)
+
+
+def stderr_tail(text, n=3000):
+    """The last n characters of a run's stderr; in the sanitized build
+    (scripts/test-sanitize) all of a sanitizer report, which starts with the
+    stack."""
+    for marker in ("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", ": runtime error: "):
+        i = text.find(marker)
+        if i >= 0:
+            return text[text.rfind("\n", 0, i) + 1:]
+    return text[-n:]
 
 
 def history(folder):

@@ -3,7 +3,9 @@ of a valid case file (deleted lines, swapped values, out-of-range numbers,
 garbage text, unbalanced subsections). Every run must end with exit code 0
 (the mutation was still a valid case and ran) or 2 (bad input, with a
 message), never with a signal, an internal error or a hang (each run is
-bounded to 120 s). The mutations come from a fixed seed, so a failure
+bounded to 120 s; HYBEAM_FUZZ_TIMEOUT, set to 600 s in the sanitized build,
+where a run is 10 times slower: a truncated file is the default case, 11 s
+in Release). The mutations come from a fixed seed, so a failure
 reproduces; the failing case files are kept in the scratch folder."""
 import os
 import random
@@ -58,6 +60,7 @@ subsection output
 end
 """
 N = int(os.environ.get("HYBEAM_FUZZ_RUNS", "300"))
+TIMEOUT = float(os.environ.get("HYBEAM_FUZZ_TIMEOUT", "120"))
 rng = random.Random(20261213)
 weird_numbers = ["-1", "0", "1e300", "-1e300", "nan", "inf", "-inf", "1e-300", "3.5.2",
                  "12abc", "", "0x10", "1e", "--2", "7e8", "-0.0", "2e-9", "99999999999"]
@@ -110,7 +113,7 @@ for k in range(N):
     out = os.path.join(SCRATCH, "out")
     try:
         p = subprocess.run([HYBEAM, path, "--output", out, "--overwrite", "--quiet"],
-                           capture_output=True, text=True, timeout=120, errors="replace")
+                           capture_output=True, text=True, timeout=TIMEOUT, errors="replace")
         rc = p.returncode
         msg = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ""
     except subprocess.TimeoutExpired:
