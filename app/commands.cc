@@ -328,7 +328,7 @@ namespace hybeam
         << "      write every parameter with its default and documentation\n"
         << "  hybeam --help | --version\n\n"
         << "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 numerical fault "
-           "(run stopped, last state written), 4 interrupted (checkpoint "
+           "(run stopped, last good state written), 4 interrupted (checkpoint "
            "written).\n"
         << "Units are SI throughout (m, s, kg, Pa, K).\n"
         << "Studies (ballistic-limit, sweep, compare): docs/studies.md; a study's exit "
@@ -360,7 +360,17 @@ namespace hybeam
         return command_print_parameters(rest);
       for (const auto &c : commands())
         if (c.name == first)
-          return c.run(rest);
+          {
+            // `hybeam COMMAND --help`: the help text (it covers every
+            // command); `hybeam material` prints its own.
+            for (const auto &a : rest)
+              if ((a == "--help" || a == "-h") && c.name != "material")
+                {
+                  std::cout << help_text();
+                  return exit_ok;
+                }
+            return c.run(rest);
+          }
       HYBEAM_CHECK_INPUT(first.empty() || first[0] != '-',
                          "unknown option '",
                          first,

@@ -17,6 +17,29 @@ namespace hybeam
       threads.emplace_back([this, t] { worker(t); });
   }
 
+  std::shared_ptr<ThreadPool>
+  ThreadPool::shared(const unsigned int n_threads)
+  {
+    const unsigned int n = n_threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : n_threads;
+    static std::mutex                m;
+    static std::weak_ptr<ThreadPool> current_pool;
+    std::lock_guard<std::mutex>      lock(m);
+    auto                             p = current_pool.lock();
+    if (!p || p->n_threads() < n)
+      {
+        p            = std::make_shared<ThreadPool>(n);
+        current_pool = p;
+      }
+    return p;
+  }
+
+  ThreadTeam::ThreadTeam(const unsigned int n_threads)
+    : n(n_threads == 0 ? std::max(1u, std::thread::hardware_concurrency()) : n_threads)
+  {
+    if (n > 1)
+      pool = ThreadPool::shared(n);
+  }
+
   ThreadPool::~ThreadPool()
   {
     {

@@ -428,8 +428,23 @@ namespace hybeam
   {
     if (fe)
       fe->inject_nan();
-    else if (sph && sph->n_particles() > 0)
-      sph->set_velocity(0, sph->velocity(0) * std::numeric_limits<double>::quiet_NaN());
+    else if (sph)
+      for (std::size_t i = 0; i < sph->n_particles(); ++i)
+        if (sph->kind(i) == SPHSolver<dim>::Kind::free) // a wall particle's velocity is never used
+          {
+            sph->set_velocity(i, sph->velocity(i) * std::numeric_limits<double>::quiet_NaN());
+            break;
+          }
+  }
+
+  template <int dim>
+  std::string
+  Model<dim>::non_finite_location() const
+  {
+    std::string w = fe ? fe->non_finite_location() : std::string();
+    if (w.empty() && sph)
+      w = sph->non_finite_location();
+    return w;
   }
 
   template class Model<2>;

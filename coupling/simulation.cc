@@ -84,6 +84,11 @@ namespace hybeam
       prm::declare_real(prm, "domain margin", 1., 0., 1e3, "",
                         "A node or particle farther than this many body sizes "
                         "from the body's bounding box is a numerical fault.");
+      prm.declare_entry("good state interval", "500", Patterns::Integer(0, 1000000000),
+                        "Steps between in-memory copies of the state (and at every "
+                        "output): a numerical fault writes the last copy, the last good "
+                        "state, to the ParaView series and the checkpoint. 0: copies at "
+                        "the outputs only. A copy costs about as much as a step.");
       prm.declare_entry("inject nan at step", "0", Patterns::Integer(0),
                         "Test only: put a NaN into the velocity field at this step "
                         "(0 = never).");
@@ -104,6 +109,7 @@ namespace hybeam
       domain_margin        = prm.get_double("domain margin");
       inject_nan_at_step   = prm.get_integer("inject nan at step");
       collapse_dt_at_step  = prm.get_integer("collapse time step at step");
+      good_state_interval  = prm.get_integer("good state interval");
     }
     prm.leave_subsection();
     HYBEAM_CHECK_INPUT(energy_error_stop >= energy_error_warning,
@@ -170,10 +176,25 @@ namespace hybeam
     void
     write_summary(const std::string &status, const std::string &message);
     void
-    write_checkpoint();
+    write_checkpoint(const std::string *state = nullptr);
     void
     read_checkpoint();
+    /// The time-dependent state (counters, accumulators, model) in binary:
+    /// the checkpoint's content after its header.
+    void
+    save_state(std::ostream &out) const;
+    void
+    load_state(std::istream &in);
+    /// Keep an in-memory copy of the current (checked) state.
+    void
+    keep_good_state();
     bool restart = false;
+    // The last good state (keep_good_state): its bytes, step and whether it
+    // is in the ParaView series already.
+    std::string  good_state;
+    unsigned int good_step = 0;
+    double       good_time = 0.;
+    bool         good_written = false;
     std::chrono::steady_clock::time_point last_checkpoint;
 
     CaseSettings     settings;
@@ -414,13 +435,38 @@ namespace hybeam
           << " exceeds checks/energy error stop = " << checks.energy_error_stop;
         problem = s.str();
       }
+    if (!problem.empty() && problem.rfind("NaN or Inf", 0) == 0)
+      {
+        // Where (field, node or particle, position): the first rank that has one.
+        const auto locations = Utilities::MPI::all_gather(comm, model.non_finite_location());
+        for (unsigned int r = 0; r < locations.size(); ++r)
+          if (!locations[r].empty())
+            {
+              problem += "; first at: " + locations[r] +
+                         (locations.size() > 1 ? " (rank " + std::to_string(r) + ")" : "");
+              break;
+            }
+      }
     if (!problem.empty())
       {
-        log << "numerical fault: " << problem << where.str()
-            << ". Writing the last state and stopping." << std::endl;
+        log << "numerical fault: " << problem << where.str() << ". Writing the last good state (step "
+            << good_step << ", t = " << good_time << " s) to the ParaView series and the "
+            << "checkpoint, and stopping." << std::endl;
         try
           {
-            write_output();
+            if (!good_state.empty())
+              {
+                if (!good_written)
+                  {
+                    std::istringstream in(good_state, std::ios::binary);
+                    load_state(in);
+                    step_number = good_step;
+                    write_output();
+                  }
+                write_checkpoint(&good_state);
+              }
+            else
+              write_output();
             if (history)
               history->flush();
             std::string m = problem + where.str();
@@ -433,8 +479,8 @@ namespace hybeam
           {
             log << "(writing the last state failed: " << e.what() << ")" << std::endl;
           }
-        throw NumericalFault(problem + where.str() + "; the last state is in " +
-                             folder.path());
+        throw NumericalFault(problem + where.str() + "; the last good state (t = " +
+                             internal::concat(good_time) + " s) is in " + folder.path());
       }
     if (!warned_energy && std::abs(r.balance_error) > checks.energy_error_warning)
       {
@@ -637,10 +683,47 @@ namespace hybeam
   // 0. A crash while writing leaves the previous checkpoint usable.
   template <int dim>
   void
-  Simulation<dim>::Impl::write_checkpoint()
+  Simulation<dim>::Impl::save_state(std::ostream &out) const
+  {
+    for (const double x : {time, dt_last, dt_initial, next_output, next_history, max_input,
+                           peak_force, peak_deflection})
+      put(out, x);
+    put(out, warned_energy);
+    model.save(out);
+  }
+
+  template <int dim>
+  void
+  Simulation<dim>::Impl::load_state(std::istream &in)
+  {
+    for (double *x : {&time, &dt_last, &dt_initial, &next_output, &next_history, &max_input,
+                      &peak_force, &peak_deflection})
+      get(in, *x);
+    get(in, warned_energy);
+    model.load(in);
+  }
+
+  template <int dim>
+  void
+  Simulation<dim>::Impl::keep_good_state()
+  {
+    std::ostringstream s(std::ios::binary);
+    save_state(s);
+    good_state   = std::move(s).str();
+    good_step    = step_number;
+    good_time    = time;
+    good_written = false;
+  }
+
+  // @p state: the bytes of save_state() of step good_step (the last good
+  // state of a numerical fault) instead of the current state.
+  template <int dim>
+  void
+  Simulation<dim>::Impl::write_checkpoint(const std::string *state)
   {
     const unsigned int rank  = Utilities::MPI::this_mpi_process(comm);
     const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
+    const unsigned int step  = state ? good_step : step_number;
     if (is_root)
       std::filesystem::create_directories(folder.file("checkpoint"));
     MPI_Barrier(comm);
@@ -649,12 +732,11 @@ namespace hybeam
       std::ofstream out(name + ".tmp", std::ios::binary | std::ios::trunc);
       const std::uint64_t magic = 0x48794265616d3031ULL; // "HyBeam01"
       put(out, magic);
-      put(out, static_cast<std::uint64_t>(step_number));
-      for (const double x : {time, dt_last, dt_initial, next_output, next_history, max_input,
-                             peak_force, peak_deflection})
-        put(out, x);
-      put(out, warned_energy);
-      model.save(out);
+      put(out, static_cast<std::uint64_t>(step));
+      if (state)
+        out.write(state->data(), static_cast<std::streamsize>(state->size()));
+      else
+        save_state(out);
       out.flush();
       HYBEAM_CHECK_INPUT(out.good(), "writing the checkpoint '", name, "' failed (disk full?).");
     }
@@ -663,7 +745,7 @@ namespace hybeam
     if (is_root)
       {
         std::ostringstream meta;
-        meta << std::setprecision(17) << "step " << step_number << "\ntime " << time
+        meta << std::setprecision(17) << "step " << step << "\ntime " << (state ? good_time : time)
              << "\nranks " << nproc << "\n";
         write_file_atomically(folder.file("checkpoint/meta.txt"), meta.str());
       }
@@ -704,13 +786,9 @@ namespace hybeam
                        meta_step,
                        " of this run.");
     step_number = step;
-    for (double *x : {&time, &dt_last, &dt_initial, &next_output, &next_history, &max_input,
-                      &peak_force, &peak_deflection})
-      get(in, *x);
-    get(in, warned_energy);
     try
       {
-        model.load(in);
+        load_state(in);
       }
     catch (const std::exception &e)
       {
@@ -762,6 +840,10 @@ namespace hybeam
         s.next_output  = s.settings.output_interval;
         s.next_history = s.output.history_interval;
       }
+    // The state at the start is the first good state (in the series unless
+    // this is a restart).
+    s.keep_good_state();
+    s.good_written = !s.restart;
     install_signal_handlers();
     const double eps = 1e-9 * T;
     while (s.time < T - eps)
@@ -820,7 +902,12 @@ namespace hybeam
             s.write_output();
             while (s.next_output <= s.time + eps)
               s.next_output += s.settings.output_interval;
+            s.keep_good_state();
+            s.good_written = true;
           }
+        else if (s.checks.good_state_interval > 0 &&
+                 s.step_number % s.checks.good_state_interval == 0)
+          s.keep_good_state();
         const auto   now     = std::chrono::steady_clock::now();
         const double elapsed = std::chrono::duration<double>(now - s.start_wall).count();
 

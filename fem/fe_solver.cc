@@ -201,8 +201,8 @@ namespace hybeam
           nt = static_cast<unsigned int>(
             std::max<std::size_t>(1, std::min<std::size_t>(nt, cells.size() / min_cells_per_thread)));
         }
-      if (!pool || pool->n_threads() != nt)
-        pool = std::make_unique<ThreadPool>(nt);
+      if (team.n_threads() != nt)
+        team = ThreadTeam(nt);
     }
     cell_force.assign(cells.size() * dofs_per_cell, 0.);
     cell_result.assign(cells.size(), CellResult());
@@ -739,7 +739,7 @@ namespace hybeam
             }
       }
     };
-    pool->parallel_for(cells.size(), cell_range);
+    team.parallel_for(cells.size(), cell_range);
 
     // Assembly in cell order (the same sums for any number of threads).
     double sum_internal = 0., sum_plastic = 0., visc_power = 0.;
@@ -1101,6 +1101,41 @@ namespace hybeam
   FESolver<dim>::first_erosion_time() const
   {
     return Utilities::MPI::min(first_erosion, comm);
+  }
+
+  template <int dim>
+  std::string
+  FESolver<dim>::non_finite_location() const
+  {
+    const auto node_text = [&](const unsigned int i) {
+      std::ostringstream t;
+      t << "(";
+      for (unsigned int d = 0; d < dim; ++d)
+        t << (d ? ", " : "") << node_X[i][d];
+      t << ")";
+      return t.str();
+    };
+    for (const auto &[name, vec] : {std::pair<const char *, const Vector *>{"displacement", &u},
+                                    {"velocity", &v},
+                                    {"acceleration", &a}})
+      for (unsigned int i = 0; i < vec->locally_owned_size(); ++i)
+        if (!std::isfinite(vec->local_element(i)))
+          return internal::concat("FE ", name, " ", vec->local_element(i),
+                                  " at the node with reference position ", node_text(i));
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      if (!cells[c].eroded)
+        for (unsigned int q = 0; q < cells[c].states.size(); ++q)
+          {
+            const auto &st = cells[c].states[q];
+            bool        ok = std::isfinite(st.p);
+            for (unsigned int k = 0; k < 3; ++k)
+              for (unsigned int l = k; l < 3; ++l)
+                ok = ok && std::isfinite(st.S[k][l]);
+            if (!ok)
+              return internal::concat("FE stress at quadrature point ", q, " of the cell with a node at ",
+                                      node_text(cell_dof_indices(c)[0]));
+          }
+    return "";
   }
 
   template <int dim>

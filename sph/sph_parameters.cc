@@ -137,7 +137,7 @@ namespace hybeam
                         "is a numerical fault. 0: the largest extent of the body.");
       prm.declare_entry("threads", "0", Integer(0, 1024),
                         "Threads of the particle and pair loops (0 = all cores, or one "
-                        "thread below 2000 particles, e.g. a small hybrid window). Results "
+                        "thread below 512 particles). Results "
                         "do not depend on it.");
     }
     prm.leave_subsection();

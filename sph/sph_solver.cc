@@ -33,7 +33,14 @@ namespace hybeam
   {
     constexpr std::uint32_t second_bit = 0x80000000u;
     constexpr std::uint32_t index_mask = 0x7fffffffu;
-    constexpr std::size_t   block_size = 1024;
+    // Reductions add per-block partial sums in block order (thread-count
+    // independent). 256 particles a block lets a hybrid window of ~1000
+    // particles use two threads in the particle loops.
+    constexpr std::size_t block_size = 256;
+    // Fewest items a thread gets in the cheap loops (kicks, drift, time
+    // step, energies, kernel values, contact candidates, force gather): below
+    // that, starting and joining the threads costs more than it saves.
+    constexpr std::size_t cheap_per_thread = 4096;
 
     // ---------------------------------------------------------------
     // Correction matrix C = B^-1 (pseudo-inverse when near singular).
@@ -276,7 +283,7 @@ namespace hybeam
     : params(parameters)
     , geometry(geometry)
     , material(material)
-    , pool(std::make_unique<ThreadPool>(parameters.threads))
+    , team(parameters.threads)
   {
     HYBEAM_CHECK_INPUT(dim == 3 || material.stress_state() != StressState::three_dimensional,
                        "sph: a 2D model needs material stress state plane stress or plane strain.");
@@ -524,12 +531,16 @@ namespace hybeam
     n_rebuilds        = 0;
     forces_computed   = false;
     fault_message.clear();
-    // threads = 0 (all cores): a small particle set (a hybrid window) runs
-    // on one thread; the synchronisation of the loops costs more than a
-    // second core gives there (cases/long_beam, 928 particles: 5.1 s on one
-    // thread, 6.3 s on two). Results do not depend on it.
-    if (params.threads == 0 && x.size() < min_particles_per_extra_thread && pool->n_threads() > 1)
-      pool = std::make_unique<ThreadPool>(1);
+    // threads = 0 (all cores): a very small particle set runs on one
+    // thread (below two blocks of the particle loops there is nothing to
+    // split). A hybrid window of ~1000 particles gains from two: with the
+    // FE and SPH sharing one pool (ThreadTeam) and blocks of 256,
+    // cases/long_beam at L/H = 100 (928 particles) took 3.2-3.7 s on two
+    // threads against 4.5-5.4 s on one (alternating runs, 2-core VM).
+    // Before, on two separate pools with blocks of 1024, two threads were
+    // slower (6.3 s against 5.1 s). Results do not depend on it.
+    if (params.threads == 0 && x.size() < min_particles_per_extra_thread && team.n_threads() > 1)
+      team = ThreadTeam(1);
     rebuild_neighbour_lists();
   }
 
@@ -713,14 +724,14 @@ namespace hybeam
     const double      lim = 0.25 * std::pow(params.neighbour_skin * params.dx, 2);
     const std::size_t nb  = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<unsigned char> flag(nb, 0);
-    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         if ((x[i] - x_at_build[i]).norm_square() > lim)
           {
             flag[kb] = 1;
             return;
           }
-    });
+    }, cheap_per_thread);
     return std::any_of(flag.begin(), flag.end(), [](unsigned char f) { return f != 0; });
   }
 
@@ -817,7 +828,7 @@ namespace hybeam
                 }
             }
     };
-    pool->parallel_for(N, [&](std::size_t b, std::size_t e) {
+    team.parallel_for(N, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
           std::uint32_t cnt = 0;
@@ -828,7 +839,7 @@ namespace hybeam
     for (std::size_t i = 0; i < N; ++i)
       count[i + 1] += count[i];
     std::vector<std::uint32_t> li(count[N]), lj(count[N]);
-    pool->parallel_for(N, [&](std::size_t b, std::size_t e) {
+    team.parallel_for(N, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
           std::uint32_t pos = count[i];
@@ -901,7 +912,7 @@ namespace hybeam
 
     const std::size_t   nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<double> dke(nb, 0.);
-    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double acc = 0.;
       for (std::size_t i = b; i < e; ++i)
         switch (kind(i))
@@ -922,7 +933,7 @@ namespace hybeam
               break;
           }
       dke[kb] = acc;
-    });
+    }, cheap_per_thread);
     for (const double d : dke)
       external_work += d;
   }
@@ -937,7 +948,7 @@ namespace hybeam
         // v_hat_i = v_i + eps sum_j f_ij (m_j / rho_bar) (v_j - v_i) W_ij, with
         // W_ij from the last compute_forces (the positions have not changed).
         const double eps = params.xsph_epsilon;
-        pool->parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
+        team.parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
           for (std::size_t i = b; i < e; ++i)
             {
               Tensor<1, dim> dv;
@@ -952,13 +963,13 @@ namespace hybeam
                   }
               xsph_dv[i] = eps * dv;
             }
-        });
+        }, cheap_per_thread);
       }
-    pool->parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
+    team.parallel_for(n_particles(), [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         if (kind(i) == Kind::free)
           x[i] += dt * (xsph ? v[i] + xsph_dv[i] : v[i]);
-    });
+    }, cheap_per_thread);
   }
 
   template <int dim>
@@ -972,6 +983,35 @@ namespace hybeam
     if (w > 0. && D > params.critical_damage - w)
       f = (params.critical_damage - D) / w;
     return std::min(f, f_old);
+  }
+
+  template <int dim>
+  std::string
+  SPHSolver<dim>::non_finite_location() const
+  {
+    const auto finite = [](const Tensor<1, dim> &t) {
+      for (unsigned int d = 0; d < dim; ++d)
+        if (!std::isfinite(t[d]))
+          return false;
+      return true;
+    };
+    for (std::size_t i = 0; i < n_particles(); ++i)
+      {
+        const MaterialPointState &st = states[i];
+        bool                      s_ok = std::isfinite(st.p);
+        for (unsigned int k = 0; k < 3; ++k)
+          for (unsigned int l = k; l < 3; ++l)
+            s_ok = s_ok && std::isfinite(st.S[k][l]);
+        const char *field = !finite(x[i])             ? "position" :
+                            !finite(v[i])             ? "velocity" :
+                            !std::isfinite(rho[i])    ? "density" :
+                            !s_ok                     ? "stress" :
+                                                        nullptr;
+        if (field)
+          return internal::concat("SPH ", field, " of particle ", i, " at ", point_text(x[i]),
+                                  " (reference position ", point_text(X[i]), ")");
+      }
+    return "";
   }
 
   template <int dim>
@@ -994,7 +1034,7 @@ namespace hybeam
     block_fault.assign(std::max(nb, npb), std::string());
 
     // (1) Kernel values and gradient factors per pair at the current positions.
-    pool->parallel_for(P, [&](std::size_t b, std::size_t e) {
+    team.parallel_for(P, [&](std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; ++k)
         {
           const double r = (x[pair_i[k]] - x[pair_j[k]]).norm();
@@ -1002,7 +1042,7 @@ namespace hybeam
           pair_F[k] = kernel.evaluate(r, w);
           pair_W[k] = w;
         }
-    });
+    }, cheap_per_thread);
 
     // (2) Per particle: gradient weights w_e of its pairs, velocity
     // gradient, continuity, material update over dt (free particles, and
@@ -1010,7 +1050,7 @@ namespace hybeam
     // forces, deformation gradient (hourglass control, face stencils).
     // Kernel sums use the kernel mass ks m (mass per unit breadth in 2D),
     // so that V = ks m / rho is an area in 2D and sum V W = 1.
-    pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
           if (reference_dirty(i))
@@ -1176,7 +1216,7 @@ namespace hybeam
     const double dc = contact_distance, kc = contact_k;
     std::vector<double>        visc(npb, 0.), cpot(npb, 0.), hgw(npb, 0.), slw(npb, 0.);
     std::vector<std::uint32_t> n_new(npb, 0);
-    pool->for_blocks(P, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(P, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       // Local pointers: the stores below cannot alias the member vectors.
       const std::uint32_t *const        pi   = pair_i.data();
       const std::uint32_t *const        pj   = pair_j.data();
@@ -1333,7 +1373,7 @@ namespace hybeam
     // (4) Contact candidates (non-spring pairs within dx): compression-only.
     const std::size_t   ncb = ThreadPool::n_blocks(cand_i.size(), block_size);
     std::vector<double> cpot2(ncb, 0.);
-    pool->for_blocks(cand_i.size(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(cand_i.size(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double pc = 0.;
       for (std::size_t k = b; k < e; ++k)
         {
@@ -1352,7 +1392,7 @@ namespace hybeam
           cand_force[k] = fo;
         }
       cpot2[kb] = pc;
-    });
+    }, cheap_per_thread);
 
     // (5) Per particle: gather the pair forces, check for faults. A free
     // particle without intact springs (debris) that leaves the domain
@@ -1360,7 +1400,7 @@ namespace hybeam
     // energy go to "eroded". Anything else outside the bounds is a fault.
     std::vector<std::array<double, 2>> eroded_block(nb, {{0., 0.}});
     std::vector<std::uint32_t>         n_lost_block(nb, 0);
-    pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
           Tensor<1, dim> fi;
@@ -1455,13 +1495,13 @@ namespace hybeam
     if (geometry.velocity_patch.enabled)
       {
         std::vector<double> pw(nb, 0.);
-        pool->for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+        team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
           double acc = 0.;
           for (std::size_t i = b; i < e; ++i)
             if (is_prescribed[i] && kind(i) == Kind::free)
               acc -= f_total[i] * v[i];
           pw[kb] = acc;
-        });
+        }, cheap_per_thread);
         for (const double d : pw)
           external_work += dt * d;
       }
@@ -1492,13 +1532,13 @@ namespace hybeam
   {
     const std::size_t   nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<double> dtb(nb, std::numeric_limits<double>::infinity());
-    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       double d = std::numeric_limits<double>::infinity();
       for (std::size_t i = b; i < e; ++i)
         if (kind(i) == Kind::free)
           d = std::min(d, h / (c[i] + v[i].norm()));
       dtb[kb] = d;
-    });
+    }, cheap_per_thread);
     return *std::min_element(dtb.begin(), dtb.end());
   }
 
@@ -1512,7 +1552,7 @@ namespace hybeam
   {
     const std::size_t                  nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<std::array<double, 3>> part(nb, {{0., 0., 0.}});
-    pool->for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       std::array<double, 3> s = {{0., 0., 0.}};
       for (std::size_t i = b; i < e; ++i)
         if (kind(i) == Kind::free)
@@ -1528,7 +1568,7 @@ namespace hybeam
             s[2] += m[i] / rho0 * states[i].w_p;
           }
       part[kb] = s;
-    });
+    }, cheap_per_thread);
     EnergyReport r;
     for (const auto &s : part)
       r.kinetic += s[0], r.internal += s[1], r.plastic += s[2];

@@ -1,10 +1,12 @@
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -42,12 +44,24 @@ namespace hybeam
       return n_workers + 1;
     }
 
-    /// f(begin, end) on contiguous chunks of [0, n), one per thread.
+    /// The pool of at least @p n_threads threads (0: hardware concurrency)
+    /// shared by everything in this process that asks for one: the FE and
+    /// SPH solvers of a hybrid run take turns on the same threads instead
+    /// of keeping two sets of workers spinning on the same cores. A larger
+    /// request than the current pool's size makes a new pool (holders of
+    /// the old one keep it).
+    static std::shared_ptr<ThreadPool>
+    shared(unsigned int n_threads);
+
+    /// f(begin, end) on contiguous chunks of [0, n), one per thread, on at
+    /// most @p max_threads threads. The pool is driven from one thread at
+    /// a time (no nested or concurrent loops on one pool).
     template <typename F>
     void
-    parallel_for(const std::size_t n, const F &f)
+    parallel_for(const std::size_t n, const F &f, const unsigned int max_threads = ~0u)
     {
-      const unsigned int nt = n < 2 * n_threads() ? 1 : n_threads();
+      const unsigned int nmax = std::min(max_threads, n_threads());
+      const unsigned int nt   = n < 2 * nmax ? 1 : nmax;
       if (nt == 1)
         {
           if (n > 0)
@@ -55,6 +69,8 @@ namespace hybeam
           return;
         }
       run([&](const unsigned int t) {
+        if (t >= nt)
+          return;
         const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
         if (b < e)
           f(b, e);
@@ -65,13 +81,19 @@ namespace hybeam
     /// of [0, n); a thread takes a contiguous range of blocks.
     template <typename F>
     void
-    for_blocks(const std::size_t n, const std::size_t block_size, const F &f)
+    for_blocks(const std::size_t  n,
+               const std::size_t  block_size,
+               const F &          f,
+               const unsigned int max_threads = ~0u)
     {
       const std::size_t n_blocks = (n + block_size - 1) / block_size;
-      parallel_for(n_blocks, [&](const std::size_t b0, const std::size_t b1) {
-        for (std::size_t k = b0; k < b1; ++k)
-          f(k, k * block_size, std::min(n, (k + 1) * block_size));
-      });
+      parallel_for(
+        n_blocks,
+        [&](const std::size_t b0, const std::size_t b1) {
+          for (std::size_t k = b0; k < b1; ++k)
+            f(k, k * block_size, std::min(n, (k + 1) * block_size));
+        },
+        max_threads);
     }
 
     static std::size_t
@@ -99,5 +121,69 @@ namespace hybeam
     std::atomic<std::size_t>                 published{0}; ///< generation, readable without the lock
     std::atomic<unsigned int>                remaining{0}; ///< workers still running, without the lock
     std::vector<std::exception_ptr>          errors;
+  };
+
+  /**
+   * A solver's share of the process's shared ThreadPool: its loops run on
+   * at most n_threads() threads of it. Results never depend on the number
+   * (see ThreadPool).
+   */
+  class ThreadTeam
+  {
+  public:
+    /// @p n_threads = 0: std::thread::hardware_concurrency().
+    explicit ThreadTeam(unsigned int n_threads = 1);
+
+    unsigned int
+    n_threads() const
+    {
+      return n;
+    }
+
+    /// Threads for a loop over @p n_items items when each thread should
+    /// get at least @p min_per_thread of them (cheap loops: starting and
+    /// joining the threads costs a few microseconds).
+    unsigned int
+    threads_for(const std::size_t n_items, const std::size_t min_per_thread) const
+    {
+      const std::size_t k = n_items / std::max<std::size_t>(1, min_per_thread);
+      return static_cast<unsigned int>(std::max<std::size_t>(1, std::min<std::size_t>(n, k)));
+    }
+
+    template <typename F>
+    void
+    parallel_for(const std::size_t n_items, const F &f, const std::size_t min_per_thread = 1) const
+    {
+      const unsigned int nt = threads_for(n_items, min_per_thread);
+      if (nt == 1)
+        {
+          if (n_items > 0)
+            f(std::size_t(0), n_items);
+          return;
+        }
+      pool->parallel_for(n_items, f, nt);
+    }
+
+    /// As ThreadPool::for_blocks; @p min_per_thread counts items, not blocks.
+    template <typename F>
+    void
+    for_blocks(const std::size_t n_items,
+               const std::size_t block_size,
+               const F &         f,
+               const std::size_t min_per_thread = 1) const
+    {
+      const unsigned int nt = threads_for(n_items, min_per_thread);
+      if (nt == 1)
+        {
+          for (std::size_t k = 0, nb = ThreadPool::n_blocks(n_items, block_size); k < nb; ++k)
+            f(k, k * block_size, std::min(n_items, (k + 1) * block_size));
+          return;
+        }
+      pool->for_blocks(n_items, block_size, f, nt);
+    }
+
+  private:
+    unsigned int                n = 1;
+    std::shared_ptr<ThreadPool> pool; ///< null for one thread
   };
 } // namespace hybeam

@@ -94,6 +94,9 @@ namespace hybeam
     /// Test only: put a NaN into a velocity.
     void
     inject_nan();
+    /// Where this rank's first NaN or Inf is (FE, then SPH); empty if none.
+    std::string
+    non_finite_location() const;
 
     CaseSettings                        settings;
     Geometry                            geometry;

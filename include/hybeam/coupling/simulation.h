@@ -41,6 +41,7 @@ namespace hybeam
     double       domain_margin        = 1.;  ///< bounds = body box enlarged by this x its size
     unsigned int inject_nan_at_step   = 0;   ///< test only; 0 = never
     unsigned int collapse_dt_at_step  = 0;   ///< test only; 0 = never
+    unsigned int good_state_interval  = 500; ///< steps between in-memory copies of the state; 0: at outputs only
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

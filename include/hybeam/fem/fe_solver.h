@@ -216,7 +216,7 @@ namespace hybeam
     unsigned int
     n_threads() const
     {
-      return pool ? pool->n_threads() : 1;
+      return team.n_threads();
     }
     const Parameters &
     get_parameters() const
@@ -255,6 +255,11 @@ namespace hybeam
     /// Test hook: put NaN into the velocity of one dof.
     void
     inject_nan();
+    /// Where the first NaN or Inf of this rank is (field, node or cell,
+    /// reference position), for the numerical-fault message; empty if the
+    /// displacement, velocity, acceleration and stress are all finite.
+    std::string
+    non_finite_location() const;
 
   private:
     void
@@ -304,7 +309,7 @@ namespace hybeam
       double        fault_J = 0.; ///< J at the first failed point
       unsigned char computed = 0, erode = 0, fault = 0;
     };
-    std::unique_ptr<ThreadPool> pool;
+    ThreadTeam team;
     std::vector<double>         cell_force;  ///< [cell][n_dofs] scratch of the element loop
     std::vector<CellResult>     cell_result; ///< [cell] scratch of the element loop
     std::vector<unsigned int> lex_to_node;  ///< lexicographic -> FE_Q node index

@@ -138,7 +138,7 @@ namespace hybeam
     void
     setup(const std::vector<std::array<double, 4>> &regions = {});
     /// With sph/threads = 0, fewer particles than this run on one thread.
-    static constexpr std::size_t min_particles_per_extra_thread = 2000;
+    static constexpr std::size_t min_particles_per_extra_thread = 512;
 
     /// Mark particle @p i (after setup, before the first compute_forces).
     void
@@ -415,6 +415,11 @@ namespace hybeam
     {
       return fault_message;
     }
+    /// Where the first NaN or Inf is (field, particle, current and
+    /// reference position), for the numerical-fault message; empty if the
+    /// positions, velocities, densities and stresses are all finite.
+    std::string
+    non_finite_location() const;
     const Parameters &
     get_parameters() const
     {
@@ -423,7 +428,7 @@ namespace hybeam
     unsigned int
     n_threads() const
     {
-      return pool->n_threads();
+      return team.n_threads();
     }
     /// Debris particles (no intact spring) removed after leaving the domain.
     unsigned int
@@ -473,7 +478,7 @@ namespace hybeam
     double             ks               = 1.; ///< kernel mass per particle mass: 1/breadth in 2D, 1 in 3D
     std::array<double, 2 * 3> bounds{};       ///< domain bounds incl. margin
 
-    std::unique_ptr<ThreadPool> pool;
+    ThreadTeam team;
 
     // Particles (SoA).
     std::vector<dealii::Tensor<1, dim>> X, x, v, f_total, x_at_build, xsph_dv;
