@@ -4,6 +4,9 @@
 source "$(dirname "$0")/lib/common.bash"
 
 expect 0 "Usage:" -- "$HYBEAM" --help
+for c in run check ballistic-limit sweep compare; do
+  expect 0 "hybeam ballistic-limit CASE.prm" -- "$HYBEAM" $c --help
+done
 expect 0 "hybeam ${HYBEAM_VERSION:-0.}" -- "$HYBEAM" --version
 expect 0 "deal.II 9." -- "$HYBEAM" --version
 expect 2 "no arguments" -- "$HYBEAM"

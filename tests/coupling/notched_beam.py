@@ -21,17 +21,9 @@ if t_break:
     d = ((x - 0.0) ** 2 + (y - 0.003) ** 2) ** 0.5
     check(d <= 0.001, f"first broken spring at ({x:.4g}, {y:.4g}) m, {1000 * d:.2f} mm from the notch tip")
     check(s["broken_springs"] >= 10, f"{s['broken_springs']} broken springs at the end (crack grows)")
-# Energy partition (issue 7): the zones' plastic work plus fracture equals
-# the plastic work of the energy report (two sums over the same points,
-# 1e-9 relative), and the partition adds up to the input energy within the
-# balance error (to 1e-6 of the input: summary.json prints 10 digits).
-p, e = s["energy_partition"], s["energy"]
-zones = sum(p[k] for k in ("plastic_notch", "plastic_left_support", "plastic_right_support",
-                           "plastic_under_striker", "plastic_elsewhere", "fracture"))
-close(zones, e["plastic"], 1e-9, "plastic work by zone + fracture [J]", "energy.plastic")
-check(abs(p["sum"] - p["input"]) <= abs(p["balance_error"]) * p["input"] + 1e-6 * p["input"],
-      f"energy partition sum {p['sum']:.6g} J = input {p['input']:.6g} J within the balance "
-      f"error {p['balance_error']:.3g}")
+# Energy partition (issue 7): see check_energy_partition (tests/lib).
+check_energy_partition(s)
+p = s["energy_partition"]
 check(p["plastic_notch"] > p["plastic_under_striker"],
       f"plastic work in the notch zone ({p['plastic_notch']:.4g} J) exceeds that under the striker "
       f"({p['plastic_under_striker']:.4g} J): the notch zone takes the bending")

@@ -82,6 +82,25 @@ def close(value, reference, rel_tol, what, source):
     return err
 
 
+def check_energy_partition(s, what=""):
+    """Issue 7: the energy partition of a run's summary.json adds up. The
+    zones' plastic work plus fracture equals the plastic work of the energy
+    report (two sums over the same points; 2e-9 relative: each of the
+    numbers is printed to 10 significant digits, which alone allows 1e-9;
+    1e-12 J absolute for a run without plastic work), and the partition's sum equals the
+    input energy within the run's energy balance error (plus 1e-6 of the
+    input: summary.json prints 10 significant digits)."""
+    p, e = s["energy_partition"], s["energy"]
+    zones = sum(p[k] for k in ("plastic_notch", "plastic_left_support", "plastic_right_support",
+                               "plastic_under_striker", "plastic_elsewhere", "fracture"))
+    check(abs(zones - e["plastic"]) <= 2e-9 * abs(e["plastic"]) + 1e-12,
+          f"{what}plastic work by zone + fracture {zones:.10g} J = energy.plastic "
+          f"{e['plastic']:.10g} J (2e-9 relative)")
+    check(abs(p["sum"] - p["input"]) <= abs(p["balance_error"]) * p["input"] + 1e-6 * p["input"],
+          f"{what}energy partition sum {p['sum']:.6g} J = input {p['input']:.6g} J within the "
+          f"balance error {p['balance_error']:.3g}")
+
+
 def crossing_time(t, y, level):
     """First time at which y crosses level (linear interpolation)."""
     for i in range(1, len(t)):

@@ -1,7 +1,9 @@
 """hybeam compare (issue 7, item 4): writes report.md and the four plots,
 and the report's numbers equal each run's summary.json (to the 6
 significant digits the report prints: relative tolerance 5e-6, or 1e-12
-absolute for zeros).
+absolute for zeros). Each mode's energy partition adds up to its input
+energy within its balance error (issue 7; tests/lib check_energy_partition),
+so the check covers FEM-only and SPH-only runs as well as the hybrid.
 
 Modes: fem always; sph and hybrid when this build runs them (probed with a
 very short run). A mode this build cannot run is also compared, to check
@@ -69,6 +71,7 @@ columns = {"wall time [s]": "wall_time", "steps": "steps",
            "energy balance error [-]": ("energy", "balance_error")}
 for mode in ["fem"] + available:
     s = t.summary(os.path.join(ROOT, mode))
+    t.check_energy_partition(s, f"{mode}: ")
     row = rows.get(mode, {})
     t.check(row.get("status", "").startswith("completed"), f"{mode}: status {row.get('status')}")
     for col, key in columns.items():

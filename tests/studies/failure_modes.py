@@ -8,7 +8,9 @@ notched_hybrid.prm (cases/notched_beam at dx = 1 mm, 4 Q2 elements through
 the thickness) and flawless_hybrid.prm (cases/flawless_beam likewise). Only
 the striker velocity, the striker nose and the end time differ between the
 runs (and mode=fem with erosion for two FE-only runs); no material constant
-or damage threshold is changed.
+or damage threshold is changed. Every run's energy partition adds up to
+its input energy within its balance error (issue 7; check_energy_partition
+in tests/lib), including the FE-only runs with eroded elements.
 
 For each run the test checks the label summary.json carries (failure_mode,
 through_crack, perforation) and, independently of the classifier, where the
@@ -54,6 +56,7 @@ def run(name, case_file, velocity, end_time, *sets):
                    f"run/output interval={end_time}", *sets, name=name)
     timings[name] = time.time() - start
     s = t.summary(folder)
+    t.check_energy_partition(s, f"{name}: ")
     ev = fe.FailureEvidence(folder)
     print(f"\n== {name}: {os.path.basename(case_file)} at {velocity} m/s, {end_time * 1e3:g} ms "
           f"{' '.join(sets)} ({timings[name]:.1f} s wall)")

@@ -7,6 +7,8 @@
    less work is needed to cut it): the critical velocity does not rise as
    the notch gets deeper. Tolerance: the search tolerance (each critical
    velocity is known to +-tol/2, so crit(deeper) <= crit(shallower) + tol).
+3. the same ballistic-limit sweep again resumes: no run is started again and
+   the table is the same.
 """
 import csv
 import math
@@ -79,5 +81,29 @@ t.check(os.path.exists(png), f"plot {png} written")
 for r in rows:
     t.check(os.path.exists(os.path.join(ROOT, r["point"], "ballistic_limit.csv")),
             f"{r['point']}: its own ballistic_limit.csv")
-print(f"timings: plain sweep {dt_plain:.1f} s, ballistic-limit sweep {dt_bl:.1f} s")
+
+# 3. Resumption: the same sweep again reruns nothing (every velocity of every
+# point is taken from its folder; summary.json untouched) and gives the
+# same table.
+def summaries():
+    out = {}
+    for dirpath, _, files in os.walk(ROOT):
+        if "summary.json" in files:
+            f = os.path.join(dirpath, "summary.json")
+            out[f] = os.stat(f).st_mtime_ns
+    return out
+
+
+before, table_before = summaries(), table()
+q, dt_resume = run("--vary", "geometry/notch/depth=0.001,0.002,0.003", "--ballistic-limit",
+                   "--min", "5", "--max", "80", "--tol", str(TOL))
+t.check(len(before) >= 6 and summaries() == before,
+        f"resumed sweep: the {len(before)} runs' summary.json files are untouched")
+t.check(": started" not in q.stdout and "not rerun" in q.stdout,
+        "resumed sweep: no run started again ('completed earlier, not rerun' in the log)")
+key = ("point", "v_low [m/s]", "v_high [m/s]", "critical_velocity [m/s]")
+t.check([[r[k] for k in key] for r in table()] == [[r[k] for k in key] for r in table_before],
+        "resumed sweep: the same brackets in sweep.csv")
+print(f"timings: plain sweep {dt_plain:.1f} s, ballistic-limit sweep {dt_bl:.1f} s, "
+      f"resumed {dt_resume:.1f} s")
 t.finish()
