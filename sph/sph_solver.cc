@@ -38,9 +38,9 @@ namespace hybeam
     // particles use two threads in the particle loops.
     constexpr std::size_t block_size = 256;
     // Fewest items a thread gets in the cheap loops (kicks, drift, time
-    // step, energies, kernel values, contact candidates, force gather): below
+    // step, energies, kernel values, contact candidates, patch power): below
     // that, starting and joining the threads costs more than it saves.
-    constexpr std::size_t cheap_per_thread = 4096;
+    constexpr std::size_t cheap_per_thread = 1024;
 
     // ---------------------------------------------------------------
     // Correction matrix C = B^-1 (pseudo-inverse when near singular).
