@@ -185,9 +185,10 @@ namespace hybeam
     save_state(std::ostream &out) const;
     void
     load_state(std::istream &in);
-    /// Keep an in-memory copy of the current (checked) state.
+    /// Keep an in-memory copy of the current (checked) state; @p in_series:
+    /// it is in the ParaView series already.
     void
-    keep_good_state();
+    keep_good_state(bool in_series);
     bool restart = false;
     // The last good state (keep_good_state): its bytes, step and whether it
     // is in the ParaView series already.
@@ -435,38 +436,36 @@ namespace hybeam
           << " exceeds checks/energy error stop = " << checks.energy_error_stop;
         problem = s.str();
       }
-    if (!problem.empty() && problem.rfind("NaN or Inf", 0) == 0)
+    // A fault found on one rank (an FE cell, a particle) stops every rank:
+    // writing the state below is collective.
+    if (Utilities::MPI::max(problem.empty() ? 0u : 1u, comm) > 0)
       {
-        // Where (field, node or particle, position): the first rank that has one.
-        const auto locations = Utilities::MPI::all_gather(comm, model.non_finite_location());
-        for (unsigned int r = 0; r < locations.size(); ++r)
-          if (!locations[r].empty())
-            {
-              problem += "; first at: " + locations[r] +
-                         (locations.size() > 1 ? " (rank " + std::to_string(r) + ")" : "");
-              break;
-            }
-      }
-    if (!problem.empty())
-      {
+        const unsigned int n_ranks = Utilities::MPI::n_mpi_processes(comm);
+        const auto first = [&](const std::vector<std::string> &texts) {
+          for (unsigned int r = 0; r < texts.size(); ++r)
+            if (!texts[r].empty())
+              return texts[r] + (n_ranks > 1 ? " (rank " + std::to_string(r) + ")" : "");
+          return std::string();
+        };
+        problem = first(Utilities::MPI::all_gather(comm, problem));
+        // Where the first NaN or Inf is (field, node or particle, position).
+        const std::string at = first(Utilities::MPI::all_gather(comm, model.non_finite_location()));
+        if (!at.empty())
+          problem += "; first NaN/Inf: " + at;
         log << "numerical fault: " << problem << where.str() << ". Writing the last good state (step "
             << good_step << ", t = " << good_time << " s) to the ParaView series and the "
             << "checkpoint, and stopping." << std::endl;
         try
           {
-            if (!good_state.empty())
+            // (There is always a copy: the time loop takes one before its first step.)
+            if (!good_written)
               {
-                if (!good_written)
-                  {
-                    std::istringstream in(good_state, std::ios::binary);
-                    load_state(in);
-                    step_number = good_step;
-                    write_output();
-                  }
-                write_checkpoint(&good_state);
+                std::istringstream in(good_state, std::ios::binary);
+                load_state(in);
+                step_number = good_step;
+                write_output();
               }
-            else
-              write_output();
+            write_checkpoint(&good_state);
             if (history)
               history->flush();
             std::string m = problem + where.str();
@@ -705,14 +704,14 @@ namespace hybeam
 
   template <int dim>
   void
-  Simulation<dim>::Impl::keep_good_state()
+  Simulation<dim>::Impl::keep_good_state(const bool in_series)
   {
     std::ostringstream s(std::ios::binary);
     save_state(s);
     good_state   = std::move(s).str();
     good_step    = step_number;
     good_time    = time;
-    good_written = false;
+    good_written = in_series;
   }
 
   // @p state: the bytes of save_state() of step good_step (the last good
@@ -842,8 +841,7 @@ namespace hybeam
       }
     // The state at the start is the first good state (in the series unless
     // this is a restart).
-    s.keep_good_state();
-    s.good_written = !s.restart;
+    s.keep_good_state(!s.restart);
     install_signal_handlers();
     const double eps = 1e-9 * T;
     while (s.time < T - eps)
@@ -902,12 +900,11 @@ namespace hybeam
             s.write_output();
             while (s.next_output <= s.time + eps)
               s.next_output += s.settings.output_interval;
-            s.keep_good_state();
-            s.good_written = true;
+            s.keep_good_state(true);
           }
         else if (s.checks.good_state_interval > 0 &&
                  s.step_number % s.checks.good_state_interval == 0)
-          s.keep_good_state();
+          s.keep_good_state(false);
         const auto   now     = std::chrono::steady_clock::now();
         const double elapsed = std::chrono::duration<double>(now - s.start_wall).count();
 
