@@ -1,3 +1,4 @@
+#include <array>
 #include <deal.II/base/utilities.h>
 
 #include <hybeam/core/exceptions.h>
@@ -343,6 +344,76 @@ namespace hybeam
         const double nd = notch_depth_at(n, s);
         // Strictly inside: points on the notch surface belong to the body.
         if (nd > 0 && d < nd - eps && std::abs(s - n.position) < 0.5 * n.width - eps)
+          return true;
+      }
+    return false;
+  }
+
+  bool
+  Geometry::segment_touches_notch(const double x0,
+                                  const double y0,
+                                  const double x1,
+                                  const double y1) const
+  {
+    const double h   = height();
+    const double eps = 1e-12 * std::max(h, x_max() - x_min());
+    // The end points themselves may lie on a notch surface.
+    const double t_end = 1e-9;
+    for (const auto &n : notches)
+      {
+        // Both ends in (s along the face, d depth below it), as in in_notch().
+        const auto to_sd = [&](const double x, const double y) -> std::array<double, 2> {
+          switch (n.face)
+            {
+              case Notch::Face::bottom:
+                return {{x - n.position, y}};
+              case Notch::Face::top:
+                return {{x - n.position, h - y}};
+              case Notch::Face::left:
+                return {{y - 0.5 * h - n.position, x - x_min()}};
+              case Notch::Face::right:
+              default:
+                return {{y - 0.5 * h - n.position, x_max() - x}};
+            }
+        };
+        const auto a = to_sd(x0, y0), b = to_sd(x1, y1);
+        // The closed notch as half-planes ns * s + nd * d <= c (Liang-Barsky
+        // clipping of the segment's parameter t to [t0, t1]).
+        const double half = 0.5 * n.width;
+        std::array<std::array<double, 3>, 4> planes{};
+        planes[0]                 = {{0., -1., 0.}}; // d >= 0
+        unsigned int n_planes = 1;
+        if (n.shape == Notch::Shape::rectangular)
+          {
+            planes[n_planes++] = {{1., 0., half}};
+            planes[n_planes++] = {{-1., 0., half}};
+            planes[n_planes++] = {{0., 1., n.depth}};
+          }
+        else
+          {
+            // d <= depth (1 - |s| / half): the two flanks.
+            planes[n_planes++] = {{n.depth / half, 1., n.depth}};
+            planes[n_planes++] = {{-n.depth / half, 1., n.depth}};
+          }
+        double t0 = 0., t1 = 1.;
+        for (unsigned int q = 0; q < n_planes; ++q)
+          {
+            const auto &pl = planes[q];
+            const double scale = std::hypot(pl[0], pl[1]);
+            const double p0    = (pl[0] * a[0] + pl[1] * a[1] - pl[2]) / scale;
+            const double dp    = (pl[0] * (b[0] - a[0]) + pl[1] * (b[1] - a[1])) / scale;
+            // p0 + t dp <= eps
+            if (std::abs(dp) < 1e-300)
+              {
+                if (p0 > eps)
+                  t1 = -1.;
+              }
+            else if (dp > 0.)
+              t1 = std::min(t1, (eps - p0) / dp);
+            else
+              t0 = std::max(t0, (eps - p0) / dp);
+          }
+        if (t0 <= t1 && t1 > t_end && t0 < 1. - t_end)
           return true;
       }
     return false;

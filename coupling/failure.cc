@@ -108,6 +108,7 @@ namespace hybeam
     struct Coverage
     {
       double fraction = 0., x_min = 0., x_max = 0.;
+      double path_length = 0.; ///< crack path through the marked bins [m]
     };
 
     struct FailedPoint
@@ -163,7 +164,7 @@ namespace hybeam
           if (--count[k] == 0)
             --filled;
       };
-      std::size_t lo = 0;
+      std::size_t lo = 0, best_lo = 0, best_hi = 0;
       for (std::size_t hi = 0; hi < pts.size(); ++hi)
         {
           add(pts[hi]);
@@ -172,11 +173,42 @@ namespace hybeam
           if (filled > best)
             {
               best    = filled;
+              best_lo = lo;
+              best_hi = hi;
               c.x_min = pts[lo].p[0];
               c.x_max = pts[hi].p[0];
             }
         }
       c.fraction = double(best) / n_bins;
+
+      // The crack path in the best window: a polyline through each marked
+      // bin at its centre height and the mean x of the points that mark it,
+      // in bin order; each run of adjacent marked bins also gets half a bin
+      // at either end. A straight crack across the ligament gives the
+      // covered height, one at 45 degrees sqrt(2) times it; a gap of
+      // unbroken bins is not counted.
+      // (All points of the window from the best one's first point on: the
+      // window first reached the best coverage at best_hi, and the points
+      // after it up to the window's width mark no other bins.)
+      while (best_hi + 1 < pts.size() && pts[best_hi + 1].p[0] - pts[best_lo].p[0] <= window)
+        ++best_hi;
+      std::vector<double>       sum_x(n_bins, 0.);
+      std::vector<unsigned int> n_x(n_bins, 0);
+      for (std::size_t k = best_lo; k <= best_hi && !pts.empty(); ++k)
+        {
+          const auto [b0, b1] = bins_of(pts[k]);
+          for (unsigned int b = b0; b <= b1; ++b)
+            sum_x[b] += pts[k].p[0], ++n_x[b];
+        }
+      for (unsigned int b = 0; b < n_bins; ++b)
+        if (n_x[b] > 0)
+          {
+            const bool starts = b == 0 || n_x[b - 1] == 0;
+            const bool ends   = b + 1 == n_bins || n_x[b + 1] == 0;
+            c.path_length += 0.5 * bin * (starts + ends);
+            if (!ends)
+              c.path_length += std::hypot(sum_x[b + 1] / n_x[b + 1] - sum_x[b] / n_x[b], bin);
+          }
       return c;
     }
   } // namespace
@@ -224,8 +256,11 @@ namespace hybeam
         cov[i]              = best_window_coverage(per_zone[i], z.zone, evidence.resolution, window);
         z.coverage          = cov[i].fraction;
         z.crack_length      = z.coverage * z.zone.ligament();
+        z.crack_path_length = cov[i].path_length;
         // The small margin keeps 9 of 10 bins (exactly 0.9) through.
         z.through_thickness = z.n_points > 0 && z.coverage >= through_thickness_coverage - 1e-12;
+        if (z.crack_length > r.crack_length)
+          r.crack_path_length = z.crack_path_length;
         r.crack_length      = std::max(r.crack_length, z.crack_length);
         r.through_crack     = r.through_crack || z.through_thickness;
         r.zones.push_back(z);
@@ -309,6 +344,7 @@ namespace hybeam
       << indent << "\"through_crack\": " << (report.through_crack ? "true" : "false") << ",\n"
       << indent << "\"perforation\": " << (report.perforation ? "true" : "false") << ",\n"
       << indent << "\"crack_length\": " << num(report.crack_length) << ",\n"
+      << indent << "\"crack_path_length\": " << num(report.crack_path_length) << ",\n"
       << indent << "\"failed_points\": " << report.n_failed_points << ",\n"
       << indent << "\"failure_zones\": [";
     for (unsigned int i = 0; i < report.zones.size(); ++i)
@@ -318,7 +354,8 @@ namespace hybeam
           << "\", \"x_min\": " << num(z.zone.x_min) << ", \"x_max\": " << num(z.zone.x_max)
           << ", \"ligament\": " << num(z.zone.ligament()) << ", \"points\": " << z.n_points
           << ", \"coverage\": " << num(z.coverage) << ", \"crack_length\": "
-          << num(z.crack_length) << ", \"through_thickness\": "
+          << num(z.crack_length) << ", \"crack_path_length\": " << num(z.crack_path_length)
+          << ", \"through_thickness\": "
           << (z.through_thickness ? "true" : "false") << "}";
       }
     j << "\n" << indent << "],\n";

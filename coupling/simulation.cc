@@ -217,6 +217,7 @@ namespace hybeam
     double       max_input = 0.;
     bool         warned_energy = false;
     double       peak_force = 0., peak_deflection = 0.;
+    Point<dim>   domain_lo, domain_hi; ///< bounds of the FE nodes (checks/domain margin)
     std::chrono::steady_clock::time_point start_wall, last_progress, last_bar;
   };
 
@@ -224,7 +225,19 @@ namespace hybeam
   void
   Simulation<dim>::Impl::setup()
   {
+    model.sph_params.domain_margin_factor = checks.domain_margin;
     model.setup(&log);
+    {
+      // Domain bounds of the FE nodes (the SPH solver has its own, with the
+      // same margin unless sph/domain margin is given).
+      const auto & g    = model.geometry;
+      const double size = std::max({g.x_max() - g.x_min(), g.height(), dim == 3 ? g.breadth : 0.});
+      const double m    = checks.domain_margin * size;
+      domain_lo[0] = g.x_min() - m, domain_hi[0] = g.x_max() + m;
+      domain_lo[1] = -m, domain_hi[1] = g.height() + m;
+      if (dim == 3)
+        domain_lo[dim - 1] = -m, domain_hi[dim - 1] = g.breadth + m;
+    }
     for (const auto &p : output.probes)
       HYBEAM_CHECK_INPUT(model.probe(p).found,
                          "output/probes: the point (",
@@ -421,6 +434,9 @@ namespace hybeam
       problem = std::string("NaN or Inf in the ") + (model.fe ? (model.sph ? "FE or SPH" : "FE") : "SPH") +
                 " fields (kinetic energy " + std::to_string(r.fe.kinetic + r.sph.kinetic) +
                 ", internal energy " + std::to_string(r.fe.internal + r.sph.internal) + ")";
+    else if (model.fe && !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty())
+      problem += " (the body's bounding box enlarged by checks/domain margin = " +
+                 internal::concat(checks.domain_margin) + " times its size)";
     else if (dt < settings.minimum_time_step_fraction * dt_initial)
       {
         std::ostringstream s;

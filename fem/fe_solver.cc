@@ -375,6 +375,7 @@ namespace hybeam
         }
     prescribed_dofs.swap(presc2);
     prescribed_component.swap(comp2);
+    has_prescribed = Utilities::MPI::max(prescribed_dofs.empty() ? 0u : 1u, comm) > 0;
   }
 
   template <int dim>
@@ -841,7 +842,9 @@ namespace hybeam
     // Work of the prescribed velocities: the force the body exerts on the
     // driven nodes, R = f_int - f_ext, times their displacement (trapezoidal
     // in time); the kinetic energy of the driven nodes is added in energies().
-    if (!prescribed_dofs.empty())
+    // (The sum is collective: every rank takes part, with or without driven
+    // nodes of its own; a rank-local condition here hung a 2-rank run.)
+    if (has_prescribed)
       {
         prescribed_reaction.resize(prescribed_dofs.size(), 0.);
         double work = 0.;
@@ -1146,6 +1149,40 @@ namespace hybeam
     for (unsigned int i = 0; i < mass.locally_owned_size(); ++i)
       m += mass.local_element(i);
     return Utilities::MPI::sum(m, comm) / dim;
+  }
+
+  template <int dim>
+  std::string
+  FESolver<dim>::node_outside(const Point<dim> &lo, const Point<dim> &hi) const
+  {
+    // Nodes of eroded cells only (debris) fly on freely and do not count;
+    // which nodes still belong to an intact cell is recounted after an
+    // erosion.
+    if (attached_eroded_count != n_eroded || attached.size() != u.locally_owned_size())
+      {
+        attached.assign(u.locally_owned_size(), 0);
+        for (unsigned int c = 0; c < cells.size(); ++c)
+          if (!cells[c].eroded)
+            for (unsigned int k = 0; k < dofs_per_cell; ++k)
+              if (cell_dofs[c * dofs_per_cell + k] < attached.size())
+                attached[cell_dofs[c * dofs_per_cell + k]] = 1;
+        attached_eroded_count = n_eroded;
+      }
+    const unsigned int n_own = u.locally_owned_size();
+    for (unsigned int i = 0; i < n_own; ++i)
+      {
+        const unsigned int c = component_of_local[i];
+        const double       x = node_X[i][c] + u.local_element(i);
+        if ((x < lo[c] || x > hi[c]) && attached[i])
+          {
+            std::ostringstream s;
+            s << "FE node with reference position (" << node_X[i] << ") moved to "
+              << "xyz"[c] << " = " << x << " m, outside the domain bounds [" << lo[c] << ", "
+              << hi[c] << "] m";
+            return s.str();
+          }
+      }
+    return std::string();
   }
 
   template <int dim>

@@ -134,7 +134,8 @@ namespace hybeam
                         "clamp region.");
       prm::declare_real(prm, "domain margin", 0., 0., 1e3, "m",
                         "A particle farther than this outside the bounding box of the body "
-                        "is a numerical fault. 0: the largest extent of the body.");
+                        "is a numerical fault. 0: checks/domain margin times the largest "
+                        "extent of the body.");
       prm.declare_entry("threads", "0", Integer(0, 1024),
                         "Threads of the particle and pair loops (0 = all cores, or one "
                         "thread below 512 particles). Results "

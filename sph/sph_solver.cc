@@ -444,14 +444,10 @@ namespace hybeam
     pair_j.clear();
     if (params.neighbours == Neighbours::pseudo_spring)
       {
+        // (The outline is a rectangle: only notches can come between two
+        // particles. A segment through a notch tip counts as across it.)
         auto line_of_sight = [&](const Tensor<1, dim> &a, const Tensor<1, dim> &b) {
-          for (const double t : {0.25, 0.5, 0.75})
-            {
-              const Tensor<1, dim> q = a + t * (b - a);
-              if (!geometry.inside(q[0], q[1]))
-                return false;
-            }
-          return true;
+          return !geometry.segment_touches_notch(a[0], a[1], b[0], b[1]);
         };
         for (long i = 0; i < n[0]; ++i)
           for (long j = j_lo; j < j_hi; ++j)
@@ -496,7 +492,7 @@ namespace hybeam
     // Domain bounds for the fault check.
     double margin = params.domain_margin;
     if (margin <= 0.)
-      margin = std::max({ext[0], H, dim == 3 ? B : 0.});
+      margin = params.domain_margin_factor * std::max({ext[0], H, dim == 3 ? B : 0.});
     bounds[0] = x_lo - margin, bounds[1] = x_hi + margin;
     bounds[2] = -walls * spacing[1] - margin, bounds[3] = H + walls * spacing[1] + margin;
     bounds[4] = -margin, bounds[5] = B + margin;
@@ -786,13 +782,7 @@ namespace hybeam
           // (wall particles are outside the body; skip the test for them).
           if (ki == Kind::fixed || kj == Kind::fixed)
             return true;
-          for (const double t : {0.25, 0.5, 0.75})
-            {
-              const Tensor<1, dim> q = X[i] + t * (X[j] - X[i]);
-              if (!geometry.inside(q[0], q[1]))
-                return false;
-            }
-          return true;
+          return !geometry.segment_touches_notch(X[i][0], X[i][1], X[j][0], X[j][1]);
         }
       // Contact candidates: not a spring partner (broken springs are handled
       // in the spring loop).
@@ -1245,6 +1235,7 @@ namespace hybeam
       const unsigned char               free_kind = static_cast<unsigned char>(Kind::free);
       const unsigned char               fixed_kind = static_cast<unsigned char>(Kind::fixed);
 
+      const double  support2 = kernel.support() * kernel.support();
       double        pv = 0., pc = 0., ph = 0., ps = 0.;
       const unsigned char slave_kind = static_cast<unsigned char>(Kind::slave);
       std::uint32_t nn = 0;
@@ -1272,6 +1263,9 @@ namespace hybeam
                                               0.5 * (Di + Dj);
           if ((ki != fixed_kind && Di >= 1.) || (kj != fixed_kind && Dj >= 1.))
             D = std::max(D, params.critical_damage);
+          const Tensor<1, dim> xij = xp[i] - xp[j];
+          const Tensor<1, dim> vij = vp[i] - vp[j];
+          const double         r2  = xij.norm_square();
           const double f_old = pf[k];
           double       f     = f_old;
           if (pseudo)
@@ -1280,6 +1274,15 @@ namespace hybeam
               if (f_old > 0.)
                 {
                   f = spring_factor_law(pdam[k], f_old);
+                  // A spring whose particles have moved apart beyond the
+                  // kernel support carries no force (W and its gradient are
+                  // zero there): the material between them has separated.
+                  // It breaks for good, as at critical damage; otherwise it
+                  // would pull again when the two came back within 2h (a
+                  // crack that heals) and its hourglass term would act at any
+                  // range.
+                  if (r2 >= support2)
+                    f = 0.;
                   nn += (f == 0.);
                 }
             }
@@ -1290,10 +1293,6 @@ namespace hybeam
             }
           pch[k] = f != f_old;
           pf[k]  = f;
-
-          const Tensor<1, dim> xij = xp[i] - xp[j];
-          const Tensor<1, dim> vij = vp[i] - vp[j];
-          const double         r2  = xij.norm_square();
           if (f > 0.)
             {
               const double   F = pF[k];

@@ -594,7 +594,7 @@ namespace hybeam
       h5_dataset(f, "fails", fails, "",
                  "1: the run fails by the criterion, 0: it holds, -1: it did not complete", h5file);
       h5_dataset(f, "exit_code", exit_codes, "", "exit code of the run", h5file);
-      h5_dataset(f, "crack_length", crack, "m", "crack path length through the ligament", h5file);
+      h5_dataset(f, "crack_length", crack, "m", "ligament height the crack covers (summary.json crack_length; its crack_path_length is the path)", h5file);
       h5_dataset(f, "final_midspan_deflection", defl, "m", "from summary.json", h5file);
       h5_dataset(f, "peak_contact_force", force, "N", "from summary.json", h5file);
       h5_dataset(f, "wall_time", wall, "s", "wall time of the run", h5file);

@@ -47,11 +47,13 @@ while not it.IsDoneWithTraversal():
     it.GoToNextItem()
 ''')
 # One X server for both ParaView calls (two xvfb-run -a in quick succession
-# can race for a display number).
+# can race for a display number). -noreset: by default Xvfb resets when its
+# last client leaves, and the second pvbatch, connecting while the server
+# regenerates, aborted in vtkXOpenGLRenderWindow::CreateAWindow (CI, session 4).
 png = os.path.join(SCRATCH, "run.png")
 listing = os.path.join(SCRATCH, "probe.txt")
 render = os.path.join(SRC, "scripts", "render.py")
-p = subprocess.run(["xvfb-run", "-a", "sh", "-c",
+p = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x1024x24 -noreset", "sh", "-c",
                     f"pvbatch '{probe}' '{pvd}' > '{listing}' && pvbatch '{render}' '{pvd}' '{png}'"],
                    capture_output=True, text=True, timeout=600)
 lines = [l.split() for l in open(listing).read().splitlines()] if os.path.exists(listing) else []

@@ -9,7 +9,11 @@ every checks/good state interval steps and at every output, before the
 fault), the checkpoint holds that same state (step and time in
 checkpoint/meta.txt, before the fault step), history.h5 opens with h5py and
 has the rows up to the fault, summary.json says "numerical fault". An SPH
-run with a NaN injected stops the same way."""
+run with a NaN injected stops the same way, and so do the two FE faults on
+two MPI ranks (one checkpoint file per rank). Then the other faults, each
+from a real run: an inverted element, an FE node and an SPH particle outside
+the domain bounds, the energy balance error past its stop threshold (and the
+warning threshold alone, which warns once and goes on)."""
 import json
 import os
 import sys
@@ -21,6 +25,24 @@ import h5py
 import re
 
 BAR = case("fem_bar_wave/bar_wave.prm")
+
+
+def run_fault(name, prm, sets, words, ranks=1):
+    """Run prm with the --set entries into SCRATCH/name; check exit code 3
+    and that stderr names each of words. Returns (process, run folder)."""
+    folder = os.path.join(SCRATCH, name, os.path.splitext(os.path.basename(prm))[0])
+    cmd = [HYBEAM, prm, "--output", os.path.join(SCRATCH, name), "--overwrite"]
+    if ranks > 1:
+        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
+    for x in sets:
+        cmd += ["--set", x]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    check(p.returncode == 3, f"{name}: exit code {p.returncode} (expected 3)")
+    for w in words:
+        check(w in p.stderr, f"{name}: the message names '{w}': {p.stderr.strip()[:300]}")
+    return p, folder
+
+
 SPH = case("sph_notched_beam/notched_beam.prm")
 for name, prm, sets, words, fault_step in [
         ("nan", BAR, ["checks/inject nan at step=140", "checks/good state interval=50"],
@@ -28,15 +50,19 @@ for name, prm, sets, words, fault_step in [
         ("collapse", BAR, ["checks/collapse time step at step=30"], ["time step collapsed", "step"],
          None),
         ("nan_sph", SPH, ["checks/inject nan at step=300", "checks/good state interval=100",
-                          "run/end time=0.0001"], ["sph: particle", "nan", "step 300"], 300)]:
-    folder = os.path.join(SCRATCH, name, os.path.splitext(os.path.basename(prm))[0])
-    cmd = [HYBEAM, prm, "--output", os.path.join(SCRATCH, name), "--overwrite"]
-    for s in sets:
-        cmd += ["--set", s]
-    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    check(p.returncode == 3, f"{name}: exit code {p.returncode} (expected 3)")
-    for w in words:
-        check(w in p.stderr, f"{name}: the message names '{w}': {p.stderr.strip()[:200]}")
+                          "run/end time=0.0001"], ["sph: particle", "nan", "step 300"], 300),
+        # The same FE faults on two MPI ranks: every rank stops at the same step
+        # and the collective writes (output, checkpoint of each rank) complete;
+        # the message says which rank found it. (Before session 5 the bar wave
+        # could not run on two ranks at all: the work of the driven edge was
+        # summed over ranks only on the rank that owns that edge.)
+        ("nan_np2", BAR, ["checks/inject nan at step=140", "checks/good state interval=50"],
+         ["NaN", "step 140", "FE displacement nan at the node with reference position (",
+          "(rank "], 140),
+        ("collapse_np2", BAR, ["checks/collapse time step at step=30"],
+         ["time step collapsed", "step"], None)]:
+    ranks = 2 if name.endswith("_np2") else 1
+    p, folder = run_fault(name, prm, sets, words, ranks)
     tree = ET.parse(os.path.join(folder, "solution.pvd"))
     sets_ = tree.getroot().findall(".//DataSet")
     check(len(sets_) >= 2, f"{name}: solution.pvd is valid XML with {len(sets_)} steps")
@@ -61,4 +87,54 @@ for name, prm, sets, words, fault_step in [
         check(n > 1, f"{name}: history.h5 opens with {n} rows")
     s = json.load(open(os.path.join(folder, "summary.json")))
     check(s["status"] == "numerical fault", f"{name}: summary.json status '{s['status']}'")
+    if ranks > 1:
+        files = sorted(os.listdir(os.path.join(folder, "checkpoint")))
+        check(int(meta["ranks"]) == ranks and
+              all(f"rank-{r}.bin" in files for r in range(ranks)),
+              f"{name}: a checkpoint file of each of the {ranks} ranks ({files})")
+
+# The other faults of issue 9, each from a real run: an inverted element
+# with erosion off (a uniform 1e5 m/s toward the left clamp crushes the
+# elements next to it in the first step; plane strain, so that the material
+# update does not stop first), an FE node and an SPH particle outside the
+# domain bounds (margins set small enough that the beam's deflection leaves
+# them), and the energy balance error past checks/energy error stop (the bar
+# wave starts with a 3.9% error of its still tiny input energy at step 1,
+# history.csv; it falls below 0.2% by step 30).
+CLAMPED = case("fem_clamped_beam/clamped_beam.prm")
+for name, prm, sets, words in [
+        ("inverted", CLAMPED, ["stress state=plane strain", "initial velocity/profile=uniform",
+                               "initial velocity/velocity=-1e5, 0, 0", "striker/enabled=false",
+                               "fem/erosion=false"],
+         ["inverted element (J = -", "fem/erosion = false", "step 1"]),
+        ("fe_bounds", CLAMPED, ["checks/domain margin=0.001", "run/end time=0.0005"],
+         ["FE node with reference position", "outside the domain bounds",
+          "checks/domain margin = 0.001"]),
+        ("sph_bounds", SPH, ["sph/domain margin=0.0001", "run/end time=0.0002"],
+         ["sph: particle", "left the domain bounds"]),
+        ("sph_bounds_checks", SPH, ["checks/domain margin=0.0005", "run/end time=0.0002"],
+         ["sph: particle", "left the domain bounds"]),
+        ("energy_stop", BAR, ["checks/energy error warning=0.02", "checks/energy error stop=0.03"],
+         ["energy balance error", "exceeds checks/energy error stop = 0.03", "step 1,"])]:
+    p, folder = run_fault(name, prm, sets, words)
+    sets_ = ET.parse(os.path.join(folder, "solution.pvd")).getroot().findall(".//DataSet")
+    check(len(sets_) >= 1 and os.path.exists(os.path.join(folder, sets_[-1].get("file"))),
+          f"{name}: solution.pvd parses, its last step's file exists")
+    meta = dict(l.split() for l in open(os.path.join(folder, "checkpoint", "meta.txt")))
+    m = re.search(r"at step (\d+)", p.stderr)
+    check(m is not None and int(meta["step"]) < int(m.group(1)),
+          f"{name}: checkpoint of step {meta['step']}, before the fault")
+    st = json.load(open(os.path.join(folder, "summary.json")))
+    check(st["status"] == "numerical fault", f"{name}: summary.json status '{st['status']}'")
+
+# The warning alone: once in the log, and the run goes on to the end.
+name = "energy_warning"
+folder = os.path.join(SCRATCH, name, "bar_wave")
+p = subprocess.run([HYBEAM, BAR, "--output", os.path.join(SCRATCH, name), "--overwrite",
+                    "--set", "checks/energy error warning=0.02"],
+                   capture_output=True, text=True, timeout=600)
+log = open(os.path.join(folder, "log.txt")).read()
+check(p.returncode == 0 and log.count("warning: energy balance error") == 1 and
+      "exceeds checks/energy error warning = 0.02" in log,
+      f"{name}: exit {p.returncode}, {log.count('warning: energy balance error')} warning(s) in the log")
 finish()

@@ -115,6 +115,135 @@ namespace
       EXPECT_EQ(w.kind(i), SPHSolver<2>::Kind::free);
   }
 
+  // The spring network's line of sight (Geometry::segment_touches_notch):
+  // two particles whose reference segment passes exactly through the tip
+  // of a V notch (or a corner of a rectangular one) lie on either side of
+  // the notch, and a spring between them would bridge it: it stretched past
+  // 2h with the notch opening, long before the ligament failed (session 5:
+  // the first "break" of the default case at 0.12 ms was such a bridge).
+  // Reference: plane geometry of the lattice (dx = 0.5 mm, particles at
+  // x = +-0.25 mm, y = 0.25 + 0.5 k mm; the V tip at (0, 1.5 mm)).
+  TEST(SPHBasics, NoSpringThroughANotchTip)
+  {
+    for (const std::string shape : {"v", "rectangular"})
+      {
+        Case<2> cs(R"(
+          set mode = sph
+          subsection geometry
+            set kind = plate
+            set plate length = 0.01
+            set plate height = 0.004
+            subsection notch
+              set shape    = )" + shape + R"(
+              set face     = bottom
+              set position = 0
+              set depth    = 0.0015
+              set width    = )" + (shape == "v" ? "0.001" : "0.001") + R"(
+            end
+          end
+          subsection sph
+            set particle spacing = 0.0005
+          end
+        )");
+        const auto &g  = cs.geometry;
+        const double m = 1e-3; // mm
+        if (shape == "v")
+          {
+            // Through the tip (0, 1.5): across.
+            EXPECT_TRUE(g.segment_touches_notch(-0.25 * m, 1.25 * m, 0.25 * m, 1.75 * m));
+            EXPECT_TRUE(g.segment_touches_notch(0.25 * m, 1.25 * m, -0.25 * m, 1.75 * m));
+            // Beside the tip (the V is 0.083 mm half-wide at y = 1.25): in the body.
+            EXPECT_FALSE(g.segment_touches_notch(-0.25 * m, 1.25 * m, -0.25 * m, 1.75 * m));
+            // Across the notch lower down.
+            EXPECT_TRUE(g.segment_touches_notch(-0.75 * m, 0.25 * m, 0.75 * m, 0.25 * m));
+            // From a point on the flank (half-width 0.25 mm at y = 0.75) into
+            // the body: only its end point touches; into the notch: across.
+            EXPECT_FALSE(g.segment_touches_notch(0.25 * m, 0.75 * m, 0.75 * m, 0.75 * m));
+            EXPECT_TRUE(g.segment_touches_notch(0.25 * m, 0.75 * m, -0.25 * m, 0.75 * m));
+            // Above the notch.
+            EXPECT_FALSE(g.segment_touches_notch(-0.25 * m, 1.75 * m, 0.25 * m, 1.75 * m));
+          }
+        else
+          {
+            // Through the corner (0.5, 1.5) only: across; above the notch: not.
+            EXPECT_TRUE(g.segment_touches_notch(0.75 * m, 1.25 * m, 0.25 * m, 1.75 * m));
+            EXPECT_FALSE(g.segment_touches_notch(0.75 * m, 1.25 * m, 0.75 * m, 1.75 * m));
+            EXPECT_FALSE(g.segment_touches_notch(0.25 * m, 1.75 * m, -0.25 * m, 1.75 * m));
+          }
+        SPHSolver<2> s(cs.sph, cs.geometry, cs.material);
+        s.setup();
+        std::size_t n_tip = 0;
+        for (std::size_t k = 0; k < s.n_springs(); ++k)
+          {
+            const auto [i, j] = s.spring_pair(k);
+            const auto a = s.reference_position(i), b = s.reference_position(j);
+            EXPECT_FALSE(g.segment_touches_notch(a[0], a[1], b[0], b[1]))
+              << shape << ": spring " << a << " - " << b << " crosses the notch";
+            const auto mid = 0.5 * (a + b);
+            n_tip += (shape == "v" && std::abs(mid[0]) < 1e-9 && std::abs(mid[1] - 1.5 * m) < 1e-9);
+            // The vertical springs beside the V tip stay.
+          }
+        EXPECT_EQ(n_tip, 0u) << "a spring bridges the V tip";
+        if (shape == "v")
+          {
+            std::size_t n_beside = 0;
+            for (std::size_t k = 0; k < s.n_springs(); ++k)
+              {
+                const auto [i, j] = s.spring_pair(k);
+                const auto a = s.reference_position(i), b = s.reference_position(j);
+                n_beside += std::abs(a[0] - b[0]) < 1e-12 && std::abs(std::abs(a[0]) - 0.25 * m) < 1e-9 &&
+                            std::abs(0.5 * (a[1] + b[1]) - 1.5 * m) < 1e-9;
+              }
+            EXPECT_EQ(n_beside, 2u) << "the two vertical springs beside the V tip";
+          }
+      }
+  }
+
+  // A spring whose particles move apart beyond the kernel support 2h
+  // carries no force and breaks for good: moved back to where it was, the
+  // particle is not pulled by it again (a crack does not heal). Reference:
+  // the rule in SPHSolver's pair loop; 8 springs of an interior particle.
+  TEST(SPHBasics, SeparatedSpringBreaksForGood)
+  {
+    Case<2> cs(R"(
+      set mode = sph
+      subsection geometry
+        set kind = plate
+        set plate length = 0.01
+        set plate height = 0.004
+      end
+      subsection sph
+        set particle spacing = 0.0005
+      end
+    )");
+    SPHSolver<2> s(cs.sph, cs.geometry, cs.material);
+    s.setup();
+    s.compute_forces(0., nullptr);
+    std::size_t p = 0;
+    for (std::size_t i = 0; i < s.n_particles(); ++i)
+      if (s.reference_position(i).distance(dealii::Point<2>(0.00025, 0.00225)) <
+          s.reference_position(p).distance(dealii::Point<2>(0.00025, 0.00225)))
+        p = i;
+    std::vector<std::size_t> own;
+    for (std::size_t k = 0; k < s.n_springs(); ++k)
+      if (s.spring_pair(k).first == p || s.spring_pair(k).second == p)
+        own.push_back(k);
+    ASSERT_EQ(own.size(), 8u);
+    const double dx = 0.0005;
+    ASSERT_LT(2.6 * dx, 4. * dx); // h = 1.3 dx: 2h below the nearest partner at 4 dx
+    const dealii::Point<2> X = s.reference_position(p);
+    s.set_position(p, X + dealii::Point<2>(5. * dx, 0.));
+    s.compute_forces(1e-9, nullptr);
+    for (const auto k : own)
+      EXPECT_EQ(s.spring_factor(k), 0.) << "spring " << k << " of the particle moved 5 dx away";
+    EXPECT_EQ(s.n_broken_springs(), 8u);
+    s.set_position(p, X);
+    s.compute_forces(1e-9, nullptr);
+    for (const auto k : own)
+      EXPECT_EQ(s.spring_factor(k), 0.) << "spring " << k << " came back to life";
+    EXPECT_EQ(s.n_broken_springs(), 8u);
+  }
+
   TEST(SPHBasics, Lattice3D)
   {
     Case<3> cs(R"(

@@ -129,6 +129,43 @@ TEST(FailureClassifier, NotchCrackPartial)
   EXPECT_FALSE(r.perforation);
   EXPECT_NEAR(r.crack_length, 0.002, 1e-12);
   EXPECT_NEAR(zone(r, "notch 1").coverage, 2. / 6., 1e-12);
+  // A straight crack: its path is the covered height.
+  EXPECT_NEAR(r.crack_path_length, 0.002, 1e-12);
+}
+
+// The crack path length (summary.json crack_path_length): the polyline
+// through the marked ligament bins. Reference: plane geometry of the points
+// below (1 mm bins over the 6 mm notch ligament).
+TEST(FailureClassifier, CrackPathLength)
+{
+  const Beam b;
+  // Inclined at 45 degrees through the whole ligament: x rises 1 mm a bin.
+  auto e = evidence();
+  for (int k = 0; k < 6; ++k)
+    e.failed_points.emplace_back(-0.0025 + 0.001 * k, 0.0025 + 0.001 * k);
+  auto r = classify_failure(b.geometry, b.striker, e);
+  EXPECT_EQ(r.mode, "notch crack (through-thickness)");
+  EXPECT_NEAR(r.crack_length, 0.006, 1e-12);
+  // 5 diagonal segments of sqrt(2) mm and half a bin at each end.
+  EXPECT_NEAR(r.crack_path_length, 5. * std::sqrt(2.) * 0.001 + 0.001, 1e-12);
+  EXPECT_NEAR(zone(r, "notch 1").crack_path_length, r.crack_path_length, 1e-15);
+
+  // Two runs with a gap: the gap (unbroken material) does not count.
+  e = evidence();
+  add_column(e, 0.0002, 0.002, 0.004);
+  add_column(e, 0.0002, 0.005, 0.007);
+  r = classify_failure(b.geometry, b.striker, e);
+  EXPECT_NEAR(r.crack_length, 0.004, 1e-12);
+  EXPECT_NEAR(r.crack_path_length, 0.004, 1e-12);
+
+  // Two points in one bin at x = 0 and 1 mm: the path goes through their
+  // mean x (a vertical crack at 0.5 mm, 2 bins, then over to x = 0.5).
+  e = evidence();
+  e.failed_points.emplace_back(0.0, 0.0025);
+  e.failed_points.emplace_back(0.001, 0.0025);
+  e.failed_points.emplace_back(0.0005, 0.0035);
+  r = classify_failure(b.geometry, b.striker, e);
+  EXPECT_NEAR(r.crack_path_length, 0.002, 1e-12);
 }
 
 TEST(FailureClassifier, NotchCrackThrough)

@@ -126,6 +126,14 @@ namespace hybeam
     /// Whether (x, y) is inside one of the notches.
     bool
     in_notch(double x, double y) const;
+    /// Whether the straight segment from (x0, y0) to (x1, y1) touches a
+    /// notch, its surface included, anywhere but at its end points: the
+    /// line-of-sight test of two material points (SPH springs and
+    /// neighbours). A segment through the tip of a V notch, or a corner of a
+    /// rectangular one, touches it: its two particles lie on either side of
+    /// the notch, and their spring would bridge it.
+    bool
+    segment_touches_notch(double x0, double y0, double x1, double y1) const;
     /// The depth below the face of the V flank (or rectangular wall) of a
     /// notch at coordinate s along the face; negative outside the notch.
     static double

@@ -159,6 +159,8 @@ namespace hybeam
     bool        through_crack = false; ///< a through-thickness path in some zone
     bool        perforation   = false; ///< striker passed, or beam separated under it
     double      crack_length  = 0.;    ///< [m] largest covered ligament height of a zone
+    /// [m] the crack path of that zone (its crack_path_length)
+    double      crack_path_length = 0.;
     unsigned int n_failed_points = 0;
 
     struct ZoneResult
@@ -167,6 +169,11 @@ namespace hybeam
       unsigned int       n_points = 0;
       double coverage = 0.;      ///< fraction of the ligament bins with failure, best x window
       double crack_length = 0.;  ///< coverage x ligament [m]
+      /// Length of the polyline through the marked ligament bins (mean x of
+      /// their points, bin centre height) in the best window, plus half a bin
+      /// at each end of each run of adjacent bins [m]; = crack_length for a
+      /// straight crack across the ligament, longer for an inclined one.
+      double crack_path_length = 0.;
       bool   through_thickness = false;
     };
     std::vector<ZoneResult> zones; ///< every zone, in FailureZones order

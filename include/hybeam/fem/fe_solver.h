@@ -237,6 +237,11 @@ namespace hybeam
     {
       return dim == 2 ? geometry.breadth : 1.;
     }
+    /// The first locally owned node (in dof order) whose current position
+    /// lies outside the box [lo, hi], described for a fault message; empty
+    /// if none. Not collective.
+    std::string
+    node_outside(const dealii::Point<dim> &lo, const dealii::Point<dim> &hi) const;
     /// Whether a numerical fault was found in the last compute_forces():
     /// message empty if none.
     const std::string &
@@ -292,6 +297,10 @@ namespace hybeam
     // Precomputed per locally owned cell: local dof indices (into the
     // local part + ghosts of the vectors), reference gradients and weights.
     std::vector<unsigned int> cell_dofs;  ///< [cell][node*dim + d]
+    /// Locally owned dofs of a node of an intact cell (node_outside()),
+    /// valid for attached_eroded_count eroded cells.
+    mutable std::vector<unsigned char> attached;
+    mutable unsigned int               attached_eroded_count = ~0u;
     std::vector<double>       grad_N;     ///< [cell][node][dim][q], q padded to q_stride
     unsigned int              q_stride = 0; ///< n_q rounded up to a multiple of 4
     std::vector<double>       JxW;        ///< [cell][q], times thickness in 2D
@@ -320,6 +329,7 @@ namespace hybeam
     std::vector<unsigned int> prescribed_dofs;
     std::vector<unsigned int> prescribed_component;
     std::vector<double>       prescribed_reaction; ///< R = f_int - f_ext at the last force evaluation
+    bool has_prescribed = false; ///< prescribed dofs on any rank (the work sum is collective)
     std::vector<unsigned int> contact_nodes; ///< local index of the x dof of a surface node
     std::vector<dealii::Point<dim>> node_X;  ///< reference position of every local dof's node
     std::vector<unsigned char> component_of_local; ///< vector component of each local dof

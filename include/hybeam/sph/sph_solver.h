@@ -105,7 +105,9 @@ namespace hybeam
       double            contact_stiffness   = 1.; ///< k = factor m c^2/dx^2
       double            neighbour_skin      = 0.3; ///< in units of dx
       unsigned int      wall_layers         = 3;
-      double            domain_margin       = 0.; ///< [m]; 0: the largest extent of the body
+      double            domain_margin       = 0.; ///< [m]; 0: domain_margin_factor x the largest extent of the body
+      /// Not a case entry: checks/domain margin, set by the driver.
+      double            domain_margin_factor = 1.;
       unsigned int      threads             = 0; ///< 0: all cores
 
       static void
