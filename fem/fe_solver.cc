@@ -933,7 +933,7 @@ namespace hybeam
     e.kinetic       = global[0];
     e.internal      = global[1];
     e.plastic       = global[2];
-    e.viscous       = viscous_work;
+    e.viscous       = Utilities::MPI::sum(viscous_work, comm); // rank-local until session 5
     e.eroded        = Utilities::MPI::sum(eroded_energy, comm);
     e.external      = external_work + global[3];
     e.plastic_total = e.plastic + Utilities::MPI::sum(eroded_plastic, comm);

@@ -1,6 +1,11 @@
 """FEM-only run on 1 and 2 MPI ranks gives the same midspan deflection
 history (issue 4: 1e-10 relative). The two runs partition the mesh
-differently, so only the order of the sums at shared nodes differs."""
+differently, so only the order of the sums at shared nodes differs.
+The energies too (each column within 1e-9 of the input energy): until
+session 5 the viscous work was rank-local, and the balance error of a
+2-rank run was wrong (bar wave: +2.0e-4 on one rank, -2.0e-4 on two).
+And the bar wave, whose driven edge lies on one rank only (until session 5
+it stopped with MPI_ERR_TRUNCATE on two ranks)."""
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
 from hybeam_test import *
@@ -22,4 +27,26 @@ check(diff <= 1e-10 * scale,
 dt = max(abs(a - b) for a, b in zip(one["time"], two["time"]))
 check(dt <= 1e-10 * one["time"][-1], f"same times (max difference {dt:.2e} s, tolerance "
       f"{1e-10 * one['time'][-1]:.1e} s)")
+
+
+def energies_agree(what, one, two):
+    scale = max(abs(x) for x in one["input"])
+    for col in ["kinetic", "internal", "plastic", "viscous", "external", "input"]:
+        d = max(abs(a - b) for a, b in zip(one[col], two[col]))
+        check(d <= 1e-9 * scale, f"{what}: {col} energy, 1 vs 2 ranks: max difference {d:.3e} J "
+              f"(tolerance 1e-9 x input {scale:.3e} J)")
+    d = max(abs(a - b) for a, b in zip(one["balance_error"], two["balance_error"]))
+    check(d <= 1e-8, f"{what}: energy balance error, 1 vs 2 ranks: max difference {d:.2e} "
+          f"(last {one['balance_error'][-1]:.3e} / {two['balance_error'][-1]:.3e})")
+
+
+energies_agree("clamped beam", one, two)
+bar1 = history(run(case("fem_bar_wave/bar_wave.prm"), name="bar_np1"))
+bar2 = history(run(case("fem_bar_wave/bar_wave.prm"), name="bar_np2", mpi=2))
+check(len(bar1["time"]) == len(bar2["time"]), f"bar wave: same number of rows ({len(bar1['time'])})")
+scale = max(abs(x) for x in bar1["probe0_vx"])
+d = max(abs(a - b) for a, b in zip(bar1["probe0_vx"], bar2["probe0_vx"]))
+check(d <= 1e-10 * scale, f"bar wave: probe velocity, 1 vs 2 ranks: max difference {d:.3e} m/s "
+      f"(tolerance 1e-10 x {scale:.3e})")
+energies_agree("bar wave", bar1, bar2)
 finish()
