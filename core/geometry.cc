@@ -317,6 +317,23 @@ namespace hybeam
     return n.depth * (1. - a / half);
   }
 
+  std::array<double, 2>
+  Geometry::notch_frame(const Notch &n, const double x, const double y) const
+  {
+    switch (n.face)
+      {
+        case Notch::Face::bottom:
+          return {{x, y}};
+        case Notch::Face::top:
+          return {{x, height() - y}};
+        case Notch::Face::left:
+          return {{y - 0.5 * height(), x - x_min()}};
+        case Notch::Face::right:
+        default:
+          return {{y - 0.5 * height(), x_max() - x}};
+      }
+  }
+
   bool
   Geometry::in_notch(const double x, const double y) const
   {
@@ -324,24 +341,8 @@ namespace hybeam
     const double eps = 1e-12 * std::max(h, x_max() - x_min());
     for (const auto &n : notches)
       {
-        double s, d; // along the face, and depth below it
-        switch (n.face)
-          {
-            case Notch::Face::bottom:
-              s = x, d = y;
-              break;
-            case Notch::Face::top:
-              s = x, d = h - y;
-              break;
-            case Notch::Face::left:
-              s = y - 0.5 * h, d = x - x_min();
-              break;
-            case Notch::Face::right:
-            default:
-              s = y - 0.5 * h, d = x_max() - x;
-              break;
-          }
-        const double nd = notch_depth_at(n, s);
+        const auto [s, d] = notch_frame(n, x, y); // along the face, and depth below it
+        const double nd   = notch_depth_at(n, s);
         // Strictly inside: points on the notch surface belong to the body.
         if (nd > 0 && d < nd - eps && std::abs(s - n.position) < 0.5 * n.width - eps)
           return true;
@@ -361,22 +362,9 @@ namespace hybeam
     const double t_end = 1e-9;
     for (const auto &n : notches)
       {
-        // Both ends in (s along the face, d depth below it), as in in_notch().
-        const auto to_sd = [&](const double x, const double y) -> std::array<double, 2> {
-          switch (n.face)
-            {
-              case Notch::Face::bottom:
-                return {{x - n.position, y}};
-              case Notch::Face::top:
-                return {{x - n.position, h - y}};
-              case Notch::Face::left:
-                return {{y - 0.5 * h - n.position, x - x_min()}};
-              case Notch::Face::right:
-              default:
-                return {{y - 0.5 * h - n.position, x_max() - x}};
-            }
-        };
-        const auto a = to_sd(x0, y0), b = to_sd(x1, y1);
+        // Both ends in the notch's frame, s measured from its centre.
+        auto a = notch_frame(n, x0, y0), b = notch_frame(n, x1, y1);
+        a[0] -= n.position, b[0] -= n.position;
         // The closed notch as half-planes ns * s + nd * d <= c (Liang-Barsky
         // clipping of the segment's parameter t to [t0, t1]).
         const double half = 0.5 * n.width;

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/point.h>
 
@@ -138,6 +139,10 @@ namespace hybeam
     /// notch at coordinate s along the face; negative outside the notch.
     static double
     notch_depth_at(const Notch &n, double s);
+    /// (x, y) in the frame of notch @p n: s along its face (the coordinate
+    /// Notch::position is given in) and d, the depth below the face.
+    std::array<double, 2>
+    notch_frame(const Notch &n, double x, double y) const;
 
     /// x coordinates the FE mesh should have lines at (ends, supports,
     /// clamp ends, notch edges and centres).
