@@ -297,6 +297,17 @@ namespace hybeam
       double dsy; ///< d sigma_y / d Delta
     };
 
+    // x^a from a cached pair (x0, x0^a): the binomial series when x is
+    // within 1e-3 of x0 (x0 > 0), exp(a ln x) otherwise (a little faster
+    // than pow(), and within ~1e-15 of it). x > 0.
+    inline double
+    power_from(const double a, const double x, const double x0, const double x0_pow_a)
+    {
+      if (x0 > 0. && std::abs(x - x0) < 1e-3 * x0)
+        return x0_pow_a * binomial_small(a, (x - x0) / x0);
+      return std::exp(a * std::log(x));
+    }
+
     /**
      * sigma_y as a function of the plastic increment Delta of one step:
      * eps_p = eps_n + Delta, plastic rate Delta/dt, and (adiabatic,
@@ -304,32 +315,61 @@ namespace hybeam
      * sigma_eq = sigma_tr - 3 G Delta, kappa = chi/(rho c_p).
      *
      * The values are those of the closed-form law (what
-     * Material::yield_stress() evaluates) to ~1e-15: eps^n and T*^m are
-     * computed once at the start of the step with pow() and continued by a
-     * binomial series while the relative change is below 1e-3; ln(rate) is
-     * continued by its series from the previous iterate.
+     * Material::yield_stress() evaluates) to ~1e-15 per step: eps^n, T*^m
+     * and ln(rate) are continued by short series from the nearest known
+     * pair (x, f(x)) while the relative change is below 1e-3 — within a
+     * step from the previous iterate, and at the start of a step from the
+     * pairs the last step left in MaterialPointState::cache (in steady
+     * plastic flow no pow, exp or log is called at all). Chained over n
+     * steps the round-off grows to at most ~n 1e-16 relative (1e-10 after
+     * a million plastic steps); docs/theory_material.md §3.
      */
+    // ln x (x > 0) from the pair (x0, ln x0), updated to (x, ln x): the
+    // series of ln(1 + u), u = x/x0 - 1, when |u| < 1e-3 (error < u^5/5 <
+    // 2e-16), libm otherwise.
+    inline double
+    continued_log(double &x0, double &log_x0, const double x)
+    {
+      if (x0 > 0.)
+        {
+          const double u = (x - x0) / x0;
+          if (std::abs(u) < 1e-3)
+            {
+              log_x0 += u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
+              x0 = x;
+              return log_x0;
+            }
+        }
+      x0     = x;
+      log_x0 = std::log(x);
+      return log_x0;
+    }
+
     class YieldFunction
     {
     public:
-      YieldFunction(const Data & d,
-                    const double eps_n,
-                    const double T_n,
-                    const double inv_dt,
-                    const bool   active)
+      YieldFunction(const Data &                     d,
+                    const double                     eps_n,
+                    const double                     T_n,
+                    const double                     inv_dt,
+                    const bool                       active,
+                    MaterialPointState::Cache &      c)
         : d(d)
         , eps_n(eps_n)
         , T_n(T_n)
         , inv_dt(inv_dt)
+        , cache(c)
       {
         if (!active)
           return;
-        // x^a as exp(a ln x): a little faster than pow(), and within
-        // ~1e-15 of it
         if (d.linear_static)
           pw0 = eps_n;
         else if (eps_n > 0.)
-          pw0 = std::exp(d.n * std::log(eps_n));
+          {
+            pw0             = power_from(d.n, eps_n, c.eps, c.eps_pow_n);
+            cache.eps       = eps_n;
+            cache.eps_pow_n = pw0;
+          }
         if (d.thermal_soften)
           {
             Ts0 = (T_n - d.T_ref) * d.inv_dT_melt;
@@ -337,8 +377,10 @@ namespace hybeam
               theta0 = 0.;
             else if (Ts0 > 0.)
               {
-                tm0    = d.m == 1. ? Ts0 : std::exp(d.m * std::log(Ts0));
-                theta0 = 1. - tm0;
+                tm0            = d.m == 1. ? Ts0 : power_from(d.m, Ts0, c.Ts, c.Ts_pow_m);
+                theta0         = 1. - tm0;
+                cache.Ts       = Ts0;
+                cache.Ts_pow_m = tm0;
               }
           }
       }
@@ -375,6 +417,11 @@ namespace hybeam
               pw = pw0 * binomial_small(d.n, Delta / eps_n);
             else
               pw = eps > 0. ? std::pow(eps, d.n) : 0.;
+            if (eps > 0.)
+              {
+                cache.eps       = eps;
+                cache.eps_pow_n = pw;
+              }
             ss  = d.A + d.B * pw;
             dss = eps > 0. ? d.n * d.B * pw / eps : 0.;
           }
@@ -388,7 +435,7 @@ namespace hybeam
                 const double x = Delta * inv_dt / d.eps_dot0;
                 if (x > 1. && d.C > 0.)
                   {
-                    R  = 1. + d.C * log_of(x);
+                    R  = 1. + d.C * continued_log(cache.rate, cache.log_rate, x);
                     dR = d.C / Delta;
                   }
               }
@@ -413,10 +460,15 @@ namespace hybeam
                 double tm;
                 if (d.m == 1.)
                   tm = Ts;
-                else if (tm0 > 0. && std::abs(Ts - Ts0) < 1e-3 * Ts0)
-                  tm = tm0 * binomial_small(d.m, (Ts - Ts0) / Ts0);
                 else
-                  tm = std::pow(Ts, d.m);
+                  {
+                    if (tm0 > 0. && std::abs(Ts - Ts0) < 1e-3 * Ts0)
+                      tm = tm0 * binomial_small(d.m, (Ts - Ts0) / Ts0);
+                    else
+                      tm = std::pow(Ts, d.m);
+                    cache.Ts       = Ts;
+                    cache.Ts_pow_m = tm;
+                  }
                 Th  = 1. - tm;
                 dTh = -d.m * tm / Ts * kappa * (sig_tr - 6. * d.G * Delta) * d.inv_dT_melt;
               }
@@ -425,33 +477,13 @@ namespace hybeam
       }
 
     private:
-      // ln x, continued from the last argument by the series of ln(1 + u)
-      // when |u| < 1e-3 (error < u^5/5 < 2e-16).
-      double
-      log_of(const double x)
-      {
-        if (last_x > 0.)
-          {
-            const double u = (x - last_x) / last_x;
-            if (std::abs(u) < 1e-3)
-              {
-                last_log += u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
-                last_x = x;
-                return last_log;
-              }
-          }
-        last_x   = x;
-        last_log = std::log(x);
-        return last_log;
-      }
-
       const Data & d;
       const double eps_n, T_n, inv_dt;
       double       pw0    = 0.; ///< eps_n^n
       double       Ts0    = 0.; ///< T*_n
       double       tm0    = 0.; ///< T*_n^m
       double       theta0 = 1.; ///< 1 - T*_n^m
-      double       last_x = 0., last_log = 0.;
+      MaterialPointState::Cache &cache; ///< the point's own pairs, updated in place
     };
 
     struct ReturnResult
@@ -512,16 +544,22 @@ namespace hybeam
 
     // ------------------------------------------------------------- damage
 
+    // eps_f from ln(rate*) (0 below the reference rate) and exp(D3 triax).
+    inline double
+    jc_eps_f_from(const Data &d, const double exp_D3_triax, const double lr, const double T)
+    {
+      double Ts = (T - d.T_ref) * d.inv_dT_melt;
+      Ts        = std::min(1., std::max(0., Ts));
+      const double ef =
+        (d.D1 + d.D2 * exp_D3_triax) * (1. + d.D4 * lr) * (1. + d.D5 * Ts);
+      return std::max(ef, d.eps_f_min);
+    }
+
     inline double
     jc_eps_f(const Data &d, const double triax, const double eps_dot, const double T)
     {
-      const double x  = eps_dot / d.eps_dot0;
-      const double lr = x > 1. ? std::log(x) : 0.;
-      double       Ts = (T - d.T_ref) * d.inv_dT_melt;
-      Ts              = std::min(1., std::max(0., Ts));
-      const double ef =
-        (d.D1 + d.D2 * std::exp(d.D3 * triax)) * (1. + d.D4 * lr) * (1. + d.D5 * Ts);
-      return std::max(ef, d.eps_f_min);
+      const double x = eps_dot / d.eps_dot0;
+      return jc_eps_f_from(d, std::exp(d.D3 * triax), x > 1. ? std::log(x) : 0., T);
     }
 
     template <bool three_d>
@@ -543,7 +581,20 @@ namespace hybeam
               {
                 const double seq   = equivalent<three_d>(S);
                 const double triax = seq > 0. ? -p / seq : 0.;
-                D += Delta / jc_eps_f(d, triax, st.eps_p_rate, st.temperature);
+                // ln(rate*) and exp(D3 triax) continued from the cached
+                // pairs (the rate is the one of the last yield evaluation
+                // to round-off; the triaxiality changes little per step)
+                MaterialPointState::Cache &c  = st.cache;
+                const double               x  = st.eps_p_rate / d.eps_dot0;
+                const double               lr = x > 1. ? continued_log(c.rate, c.log_rate, x) : 0.;
+                const double               a  = d.D3 * triax;
+                const double               a0 = d.D3 * c.triax;
+                if (c.exp_D3_triax > 0. && std::abs(a - a0) < 1e-3)
+                  c.exp_D3_triax *= exp_small(a - a0);
+                else
+                  c.exp_D3_triax = std::exp(a);
+                c.triax = triax;
+                D += Delta / jc_eps_f_from(d, c.exp_D3_triax, lr, st.temperature);
               }
             break;
           case DamageModel::critical_plastic_strain:
@@ -874,7 +925,7 @@ namespace hybeam
       const double p_n           = st.p;
       const double inv_dt        = 1. / dt;
       const double kappa0        = d.chi / (d.rho0 * d.c_p); // kappa = kappa0 / rr3
-      YieldFunction yield(d, st.eps_p, st.temperature, inv_dt, plastic_model);
+      YieldFunction yield(d, st.eps_p, st.temperature, inv_dt, plastic_model, st.cache);
       const double  sy0   = plastic_model ? yield.initial_yield() : 0.;
       const double  guess = st.eps_p_rate * dt;
 

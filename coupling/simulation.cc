@@ -693,6 +693,10 @@ namespace hybeam
     write_file_atomically(folder.file("summary.json"), j.str());
   }
 
+  // "HyBeam0" and the format: '2' since MaterialPointState carries the
+  // yield-function cache (December 2026).
+  constexpr std::uint64_t checkpoint_magic = 0x48794265616d3032ULL; // "HyBeam02"
+
   // Checkpoint: one binary file per rank, written to a temporary name and
   // renamed, then meta.txt (step, time, ranks) written the same way by rank
   // 0. A crash while writing leaves the previous checkpoint usable.
@@ -745,8 +749,7 @@ namespace hybeam
     const std::string name = folder.file("checkpoint/rank-" + std::to_string(rank) + ".bin");
     {
       std::ofstream out(name + ".tmp", std::ios::binary | std::ios::trunc);
-      const std::uint64_t magic = 0x48794265616d3031ULL; // "HyBeam01"
-      put(out, magic);
+      put(out, checkpoint_magic);
       put(out, static_cast<std::uint64_t>(step));
       if (state)
         out.write(state->data(), static_cast<std::streamsize>(state->size()));
@@ -794,7 +797,16 @@ namespace hybeam
     std::uint64_t     magic = 0, step = 0;
     get(in, magic);
     get(in, step);
-    HYBEAM_CHECK_INPUT(in.good() && magic == 0x48794265616d3031ULL && step == meta_step,
+    HYBEAM_CHECK_INPUT(!(in.good() && (magic >> 8) == (checkpoint_magic >> 8) &&
+                         magic != checkpoint_magic),
+                       "--restart: '",
+                       name,
+                       "' was written by another version of HyBeam (checkpoint format ",
+                       static_cast<char>(magic & 0xff),
+                       "; this one reads format ",
+                       static_cast<char>(checkpoint_magic & 0xff),
+                       "). Rerun the case from the start.");
+    HYBEAM_CHECK_INPUT(in.good() && magic == checkpoint_magic && step == meta_step,
                        "--restart: '",
                        name,
                        "' is not a checkpoint of step ",

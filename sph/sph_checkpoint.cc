@@ -23,7 +23,7 @@ namespace hybeam
   namespace
   {
     constexpr char          magic[8]       = {'H', 'Y', 'B', 'S', 'P', 'H', 'C', 'K'};
-    constexpr std::uint32_t format_version = 1;
+    constexpr std::uint32_t format_version = 2; // 2: MaterialPointState::cache
     constexpr std::uint64_t end_marker     = 0x454e44534b504843ull; // "CHPKSDNE"
 
     const char *const truncated =

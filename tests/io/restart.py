@@ -6,7 +6,8 @@ particle lattice are rebuilt deterministically). history.csv must be
 byte-identical, history.h5 must hold the same values without duplicate
 times, solution.pvd the same steps without duplicates. In the FEM-only,
 SPH-only and hybrid modes (the SPH runs use a fixed number of threads only
-through the default; results do not depend on it, tests/sph)."""
+through the default; results do not depend on it, tests/sph). A checkpoint
+of an older format is refused with a clear message (FEM mode)."""
 import os
 import shutil
 import signal
@@ -17,6 +18,29 @@ import xml.etree.ElementTree as ET
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
 from hybeam_test import *
 import h5py
+
+
+def old_format_check(case_file, B, args):
+    """A checkpoint of an older format (the magic "HyBeam01": before the
+    material states carried the yield-function cache) is refused with a
+    clear message, a non-zero exit, and the run folder left as it was."""
+    C = B + "-old-format"
+    shutil.rmtree(C, ignore_errors=True)
+    shutil.copytree(B, C)
+    name = os.path.join(C, "checkpoint", "rank-0.bin")
+    with open(name, "r+b") as f:
+        magic = f.read(8)
+        check(magic == b"20maeByH", f"the checkpoint starts with the magic HyBeam02 ({magic!r})")
+        f.seek(0)
+        f.write(b"10maeByH")
+    before = open(os.path.join(C, "history.csv")).read()
+    q = subprocess.run([HYBEAM, case_file, "--restart", C, "--quiet"] + args,
+                       capture_output=True, text=True, timeout=600)
+    check(q.returncode != 0 and "written by another version of HyBeam (checkpoint format 1"
+          in q.stderr, f"old checkpoint format: exit {q.returncode}, {q.stderr.strip()[-300:]}")
+    check(open(os.path.join(C, "history.csv")).read() == before,
+          "old checkpoint format: history.csv of the run folder unchanged")
+    shutil.rmtree(C, ignore_errors=True)
 
 
 def restart_check(mode, case_file, sets, n_rows, stem):
@@ -50,6 +74,8 @@ def restart_check(mode, case_file, sets, n_rows, stem):
     check(os.path.exists(meta), f"{mode}: a checkpoint was written")
     if not os.path.exists(meta):
         return
+    if mode == "fem":
+        old_format_check(case_file, B, args)
     t_stop = float(open(meta).read().split()[3])
     print(f"stopped at t = {t_stop:.6g} s of {end_time:g} s")
     check(0 < t_stop < end_time, f"{mode}: the run was stopped before its end")

@@ -101,6 +101,22 @@ def check_energy_partition(s, what=""):
           f"balance error {p['balance_error']:.3g}")
 
 
+# The clamped beam of PHYSICS.md §6 (cases/fem_clamped_beam): sigma0 = 300 MPa,
+# span 2L = 101.6 mm, breadth B = 10.16 mm, thickness H = 6 mm, striker 5 kg.
+CLAMPED_BEAM = dict(sigma0=300e6, span=0.1016, B=0.01016, H=0.006, G=5.0)
+
+
+def clamped_beam_band(V0, sigma0, span, B, H, G):
+    """Rigid-plastic bounds on W_f/H for a mass G striking a clamped beam at
+    midspan at V0, membrane forces included (Jones, Structural Impact;
+    PHYSICS.md §6): 1/2[(1 + G V0^2 L/(2 M0 H))^1/2 - 1] with M0 = sigma0 B
+    H^2/4 (circumscribing: the lower value) and 0.618 M0 (inscribing)."""
+    L = span / 2
+    M0 = sigma0 * B * H * H / 4
+    f = lambda m0: 0.5 * (math.sqrt(1 + G * V0 ** 2 * L / (2 * m0 * H)) - 1)
+    return f(M0), f(0.618 * M0)
+
+
 def crossing_time(t, y, level):
     """First time at which y crosses level (linear interpolation)."""
     for i in range(1, len(t)):

@@ -8,12 +8,9 @@ import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
 from hybeam_test import *
 
-sigma0, span, B, H, G = 300e6, 0.1016, 0.01016, 0.006, 5.0
-L = span / 2
-M0 = sigma0 * B * H * H / 4
+H = CLAMPED_BEAM["H"]
 for V0 in [4.0, 8.0, 12.0]:
-    f = lambda m0: 0.5 * (math.sqrt(1 + G * V0 ** 2 * L / (2 * m0 * H)) - 1)
-    lo, hi = f(M0), f(0.618 * M0)
+    lo, hi = clamped_beam_band(V0, **CLAMPED_BEAM)
     folder = run(case("fem_clamped_beam/clamped_beam.prm"), f"striker/velocity={V0}",
                  "material/hardening/hardening modulus B=0", "run/end time=0.01",
                  name=f"v{V0:g}")

@@ -19,7 +19,7 @@ measured.
 Each run's mode, perforation flag, final striker velocity, eroded cells,
 broken and separated springs are printed as a Markdown table, read from
 each run's summary.json. Wall time on the 2-core test machine: see the
-README (43 min in all, December 2026).
+README (19 min in all, December 2026, after the spring separation rule).
 """
 import csv
 import json

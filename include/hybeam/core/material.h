@@ -40,6 +40,21 @@ namespace hybeam
     /// so that its Newton on (D_zz, Delta eps_p) starts closer to the root
     /// (docs/theory_material.md §5). 0 after elastic steps [1/s].
     double dzz_predictor_correction = 0.;
+    /// Internal to the update (docs/theory_material.md §3): pairs (x, f(x))
+    /// of the last evaluation of the yield function and of the Johnson-Cook
+    /// failure strain, so that the next step continues eps_p^n, T*^m,
+    /// ln(rate/rate0) and exp(D3 triaxiality) by a short series from them
+    /// instead of calling pow/exp/log. Each value belongs to its own key,
+    /// so a state edited from outside is still updated correctly (the
+    /// series starts from the key, or the function is evaluated when the
+    /// key is 0 or too far away). 0 = nothing cached.
+    struct Cache
+    {
+      double eps = 0., eps_pow_n = 0.;      ///< eps_p and eps_p^n
+      double Ts = 0., Ts_pow_m = 0.;        ///< T* and T*^m
+      double rate = 0., log_rate = 0.;      ///< eps_dot/eps_dot0 (> 1) and its ln
+      double triax = 0., exp_D3_triax = 0.; ///< triaxiality and exp(D3 triaxiality)
+    } cache;
 
     /// Cauchy stress sigma = S - p I [Pa].
     dealii::SymmetricTensor<2, 3>
