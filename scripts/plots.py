@@ -80,6 +80,29 @@ def ballistic_limit(table, result_file, out):
     save(fig, out)
 
 
+def no_bracket(ax, rows, p, numeric, out_dir, color, labelled):
+    """Points whose search found no bracket have no critical velocity: a
+    triangle at --max pointing up (holds there: critical > max) or at --min
+    pointing down (fails there: critical < min), from the point's
+    ballistic_limit.json, in the colour of the point's curve. @p labelled:
+    the marks already in the legend (one entry each)."""
+    marks = {"no bracket: holds at --max": ("max", "^", "holds at --max (critical velocity above)"),
+             "no bracket: fails at --min": ("min", "v", "fails at --min (critical velocity below)")}
+    for r in rows:
+        if r.get("state") not in marks:
+            continue
+        key, marker, label = marks[r["state"]]
+        try:
+            with open(os.path.join(out_dir, r["point"], "ballistic_limit.json")) as f:
+                v = float(json.load(f)[key])
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+        x = number(r[p]) if numeric else r[p]
+        ax.plot([x], [v], marker, color=color, markersize=9, linestyle="none",
+                markeredgecolor="black", label=None if key in labelled else label)
+        labelled.add(key)
+
+
 def sweep(table, out_dir, params, quantity):
     rows = read_csv(table)
     if quantity == "critical_velocity":
@@ -94,6 +117,7 @@ def sweep(table, out_dir, params, quantity):
             groups.setdefault(label, []).append(r)
         numeric = all(math.isfinite(number(r[p])) for r in rows)
         fig, ax = plt.subplots(figsize=(7, 4.2))
+        labelled = set()
         for label, rs in groups.items():
             xs = [number(r[p]) if numeric else r[p] for r in rs]
             ys = [scale * number(r[qkey]) for r in rs]
@@ -109,6 +133,7 @@ def sweep(table, out_dir, params, quantity):
                         x = number(r[p]) if numeric else r[p]
                         ax.plot([x, x], [lo, hi], "-", color=line.get_color(), alpha=0.5,
                                 linewidth=4)
+                no_bracket(ax, rs, p, numeric, out_dir, line.get_color(), labelled)
         name = p.split("/")[-1]
         unit = "[m]" if name in ("depth", "width", "position", "thickness", "span", "radius") else ""
         if name == "velocity":
