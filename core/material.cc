@@ -308,22 +308,6 @@ namespace hybeam
       return std::exp(a * std::log(x));
     }
 
-    /**
-     * sigma_y as a function of the plastic increment Delta of one step:
-     * eps_p = eps_n + Delta, plastic rate Delta/dt, and (adiabatic,
-     * backward Euler) T = T_n + kappa sigma_eq Delta with the returned
-     * sigma_eq = sigma_tr - 3 G Delta, kappa = chi/(rho c_p).
-     *
-     * The values are those of the closed-form law (what
-     * Material::yield_stress() evaluates) to ~1e-15 per step: eps^n, T*^m
-     * and ln(rate) are continued by short series from the nearest known
-     * pair (x, f(x)) while the relative change is below 1e-3 — within a
-     * step from the previous iterate, and at the start of a step from the
-     * pairs the last step left in MaterialPointState::cache (in steady
-     * plastic flow no pow, exp or log is called at all). Chained over n
-     * steps the round-off grows to at most ~n 1e-16 relative (1e-10 after
-     * a million plastic steps); docs/theory_material.md §3.
-     */
     // ln x (x > 0) from the pair (x0, ln x0), updated to (x, ln x): the
     // series of ln(1 + u), u = x/x0 - 1, when |u| < 1e-3 (error < u^5/5 <
     // 2e-16), libm otherwise.
@@ -345,6 +329,22 @@ namespace hybeam
       return log_x0;
     }
 
+    /**
+     * sigma_y as a function of the plastic increment Delta of one step:
+     * eps_p = eps_n + Delta, plastic rate Delta/dt, and (adiabatic,
+     * backward Euler) T = T_n + kappa sigma_eq Delta with the returned
+     * sigma_eq = sigma_tr - 3 G Delta, kappa = chi/(rho c_p).
+     *
+     * The values are those of the closed-form law (what
+     * Material::yield_stress() evaluates) to ~1e-15 per step: eps^n, T*^m
+     * and ln(rate) are continued by short series from the nearest known
+     * pair (x, f(x)) while the relative change is below 1e-3 — within a
+     * step from the previous iterate, and at the start of a step from the
+     * pairs the last step left in MaterialPointState::cache (in steady
+     * plastic flow no pow, exp or log is called at all). Chained over n
+     * steps the round-off grows to at most ~n 1e-16 relative (1e-10 after
+     * a million plastic steps); docs/theory_material.md §3.
+     */
     class YieldFunction
     {
     public:
@@ -413,10 +413,7 @@ namespace hybeam
           {
             const double eps = eps_n + Delta;
             double       pw;
-            if (eps_n > 0. && Delta < 1e-3 * eps_n)
-              pw = pw0 * binomial_small(d.n, Delta / eps_n);
-            else
-              pw = eps > 0. ? std::pow(eps, d.n) : 0.;
+            pw = eps > 0. ? power_from(d.n, eps, eps_n, pw0) : 0.;
             if (eps > 0.)
               {
                 cache.eps       = eps;
@@ -462,10 +459,7 @@ namespace hybeam
                   tm = Ts;
                 else
                   {
-                    if (tm0 > 0. && std::abs(Ts - Ts0) < 1e-3 * Ts0)
-                      tm = tm0 * binomial_small(d.m, (Ts - Ts0) / Ts0);
-                    else
-                      tm = std::pow(Ts, d.m);
+                    tm             = power_from(d.m, Ts, Ts0, tm0);
                     cache.Ts       = Ts;
                     cache.Ts_pow_m = tm;
                   }
