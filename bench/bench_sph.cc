@@ -224,9 +224,13 @@ namespace
   }
 } // namespace
 
-BENCHMARK(BM_NotchedBeamCase)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.);
-BENCHMARK(BM_PseudoSpringJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.);
-BENCHMARK(BM_PseudoSpringElastic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.);
-BENCHMARK(BM_FullSupportJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.);
+// A fixed number of steps (not a minimum time): the state changes from step
+// to step (plastic zones, contact, cracks), so every run on any binary and
+// under any load times the same steps (as in bench_fem); about 3 s each on
+// one thread.
+BENCHMARK(BM_NotchedBeamCase)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1500);
+BENCHMARK(BM_PseudoSpringJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
+BENCHMARK(BM_PseudoSpringElastic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(500);
+BENCHMARK(BM_FullSupportJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(150);
 
 BENCHMARK_MAIN();

@@ -91,6 +91,17 @@ namespace hybeam
       return std::exp(x);
     }
 
+    // exp(x) for |x| < 3e-2: Taylor series to x^8 (Estrin's scheme; error
+    // < x^9/9! < 6e-20).
+    inline double
+    exp_mid(const double x)
+    {
+      const double x2 = x * x, x4 = x2 * x2, x8 = x4 * x4;
+      const double q0 = 1. + x, q1 = 0.5 + x * (1. / 6.);
+      const double q2 = 1. / 24. + x * (1. / 120.), q3 = 1. / 720. + x * (1. / 5040.);
+      return (q0 + q1 * x2) + (q2 + q3 * x2) * x4 + x8 * (1. / 40320.);
+    }
+
     // exp(x) and exp(-x) together, the same series as exp_small() (even and
     // odd parts, evaluated in parallel: a shorter dependency chain).
     inline void
@@ -297,14 +308,69 @@ namespace hybeam
       double dsy; ///< d sigma_y / d Delta
     };
 
-    // x^a from a cached pair (x0, x0^a): the binomial series when x is
-    // within 1e-3 of x0 (x0 > 0), exp(a ln x) otherwise (a little faster
-    // than pow(), and within ~1e-15 of it). x > 0.
+    // (1 + u)^a - 1 for |u| < 3e-2 from the coefficients C(a, k), k = 1..9
+    // (Estrin's scheme: a short dependency chain). The first term left out
+    // is |C(a, 10)| |u|^10 < |u|^10 / 10 < 6e-17 for 0 < a < 2 (|C(a, k)| <
+    // a / k there).
     inline double
-    power_from(const double a, const double x, const double x0, const double x0_pow_a)
+    binomial_mid(const Material::Data::Binomial &c, const double u)
     {
-      if (x0 > 0. && std::abs(x - x0) < 1e-3 * x0)
-        return x0_pow_a * binomial_small(a, (x - x0) / x0);
+      const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
+      const double q0 = c[0] * u, q1 = c[1] + c[2] * u, q2 = c[3] + c[4] * u;
+      const double q3 = c[5] + c[6] * u, q4 = c[7] + c[8] * u;
+      return (q0 + q1 * u2) + (q2 + q3 * u2) * u4 + q4 * u8;
+    }
+
+    // x^a from a known pair (x0, x0^a), u = x/x0 - 1: the binomial series
+    // to u^4 when |u| < 1e-3 (the common case in steady flow), to u^9 when
+    // |u| < 3e-2 (the step-to-step scatter of an SPH particle's strain
+    // increment), exp(a ln x) otherwise (a little faster than pow(), and
+    // within ~1e-15 of it). x > 0; c = C(a, k) (Data::binomial(a)).
+    inline double
+    power_from_u(const double                    a,
+                 const Material::Data::Binomial &c,
+                 const double                    x,
+                 const double                    u,
+                 const double                    x0_pow_a)
+    {
+      const double au = std::abs(u);
+      if (au < 1e-3)
+        return x0_pow_a * binomial_small(a, u);
+      if (au < 3e-2)
+        return x0_pow_a + x0_pow_a * binomial_mid(c, u);
+      return std::exp(a * std::log(x));
+    }
+
+    // 1/x for a derivative (a Newton slope), x = x0 (1 + u) with 1/x0 known:
+    // the series to u^3 when |u| < 3e-2 (relative error u^4 < 1e-6, which
+    // only slows the Newton convergence by that factor), else a division.
+    inline double
+    inverse_near(const double inv_x0, const double u, const double x)
+    {
+      if (std::abs(u) < 3e-2)
+        return inv_x0 * (1. - u * (1. - u * (1. - u)));
+      return 1. / x;
+    }
+
+    // x^a from the pair (x0, x0^a) (x0 <= 0: none) and 1/x, with one
+    // division when x is within 1e-3 of x0: 1/x = (1/x0) / (1 + u) by the
+    // series to u^4 (error < u^5 < 1e-15 relative).
+    inline double
+    power_and_inverse(const double                    a,
+                      const Material::Data::Binomial &c,
+                      const double                    x,
+                      const double                    x0,
+                      const double                    x0_pow_a,
+                      double &                        inv_x)
+    {
+      if (x0 > 0.)
+        {
+          const double r = 1. / x0;
+          const double u = (x - x0) * r;
+          inv_x          = std::abs(u) < 1e-3 ? r * (1. - u * (1. - u * (1. - u * (1. - u)))) : 1. / x;
+          return power_from_u(a, c, x, u, x0_pow_a);
+        }
+      inv_x = 1. / x;
       return std::exp(a * std::log(x));
     }
 
@@ -360,29 +426,8 @@ namespace hybeam
         , inv_dt(inv_dt)
         , cache(c)
       {
-        if (!active)
-          return;
-        if (d.linear_static)
-          pw0 = eps_n;
-        else if (eps_n > 0.)
-          {
-            pw0             = power_from(d.n, eps_n, c.eps, c.eps_pow_n);
-            cache.eps       = eps_n;
-            cache.eps_pow_n = pw0;
-          }
-        if (d.thermal_soften)
-          {
-            Ts0 = (T_n - d.T_ref) * d.inv_dT_melt;
-            if (Ts0 >= 1.)
-              theta0 = 0.;
-            else if (Ts0 > 0.)
-              {
-                tm0            = d.m == 1. ? Ts0 : power_from(d.m, Ts0, c.Ts, c.Ts_pow_m);
-                theta0         = 1. - tm0;
-                cache.Ts       = Ts0;
-                cache.Ts_pow_m = tm0;
-              }
-          }
+        if (active)
+          start();
       }
 
       /// sigma_y at Delta = 0 (rate factor 1): the yield check.
@@ -412,15 +457,25 @@ namespace hybeam
         else
           {
             const double eps = eps_n + Delta;
-            double       pw;
-            pw = eps > 0. ? power_from(d.n, eps, eps_n, pw0) : 0.;
+            double       pw = 0., inv_eps = 0.;
+            if (eps_n > 0. && eps > 0.)
+              {
+                const double u = Delta * inv_eps_n;
+                pw             = power_from_u(d.n, d.binom_n, eps, u, pw0);
+                inv_eps        = inverse_near(inv_eps_n, u, eps);
+              }
+            else if (eps > 0.)
+              {
+                pw      = std::exp(d.n * std::log(eps));
+                inv_eps = 1. / eps;
+              }
             if (eps > 0.)
               {
                 cache.eps       = eps;
                 cache.eps_pow_n = pw;
               }
             ss  = d.A + d.B * pw;
-            dss = eps > 0. ? d.n * d.B * pw / eps : 0.;
+            dss = d.n * d.B * pw * inv_eps;
           }
 
         // rate factor, with eps_dot* = max(Delta/(dt eps_dot0), 1)
@@ -454,26 +509,67 @@ namespace hybeam
               Th = 0.;
             else if (Ts > 0.)
               {
-                double tm;
+                double tm, tm_over_Ts; // T*^m and T*^(m-1)
                 if (d.m == 1.)
-                  tm = Ts;
+                  tm = Ts, tm_over_Ts = 1.;
                 else
                   {
-                    tm             = power_from(d.m, Ts, Ts0, tm0);
+                    if (Ts0 > 0.)
+                      {
+                        const double u = (Ts - Ts0) * inv_Ts0;
+                        tm             = power_from_u(d.m, d.binom_m, Ts, u, tm0);
+                        tm_over_Ts     = tm * inverse_near(inv_Ts0, u, Ts);
+                      }
+                    else
+                      {
+                        tm         = std::exp(d.m * std::log(Ts));
+                        tm_over_Ts = tm / Ts;
+                      }
                     cache.Ts       = Ts;
                     cache.Ts_pow_m = tm;
                   }
                 Th  = 1. - tm;
-                dTh = -d.m * tm / Ts * kappa * (sig_tr - 6. * d.G * Delta) * d.inv_dT_melt;
+                dTh = -d.m * tm_over_Ts * kappa * (sig_tr - 6. * d.G * Delta) * d.inv_dT_melt;
               }
           }
         return {ss * R * Th, dss * R * Th + ss * dR * Th + ss * R * dTh};
       }
 
     private:
+      // The start-of-step values from the cached pairs (plastic models only).
+      void
+      start()
+      {
+        if (d.linear_static)
+          pw0 = eps_n;
+        else if (eps_n > 0.)
+          {
+            pw0             = power_and_inverse(d.n, d.binom_n, eps_n, cache.eps, cache.eps_pow_n, inv_eps_n);
+            cache.eps       = eps_n;
+            cache.eps_pow_n = pw0;
+          }
+        if (d.thermal_soften)
+          {
+            Ts0 = (T_n - d.T_ref) * d.inv_dT_melt;
+            if (Ts0 >= 1.)
+              theta0 = 0.;
+            else if (Ts0 > 0.)
+              {
+                if (d.m == 1.)
+                  tm0 = Ts0, inv_Ts0 = 1. / Ts0;
+                else
+                  tm0 = power_and_inverse(d.m, d.binom_m, Ts0, cache.Ts, cache.Ts_pow_m, inv_Ts0);
+                theta0         = 1. - tm0;
+                cache.Ts       = Ts0;
+                cache.Ts_pow_m = tm0;
+              }
+          }
+      }
+
       const Data & d;
       const double eps_n, T_n, inv_dt;
       double       pw0    = 0.; ///< eps_n^n
+      double       inv_eps_n = 0., inv_Ts0 = 0.; ///< 1/eps_n, 1/T*_n (when > 0)
       double       Ts0    = 0.; ///< T*_n
       double       tm0    = 0.; ///< T*_n^m
       double       theta0 = 1.; ///< 1 - T*_n^m
@@ -563,6 +659,7 @@ namespace hybeam
                   const double        p,
                   const Sym &         strain,
                   const double        Delta,
+                  const double        seq_plastic,
                   MaterialPointState &st)
     {
       double D = st.damage;
@@ -573,7 +670,8 @@ namespace hybeam
           case DamageModel::johnson_cook:
             if (Delta > 0.)
               {
-                const double seq   = equivalent<three_d>(S);
+                // sigma_eq of S: sig_tr - 3 G Delta after the return
+                const double seq   = seq_plastic;
                 const double triax = seq > 0. ? -p / seq : 0.;
                 // ln(rate*) and exp(D3 triax) continued from the cached
                 // pairs (the rate is the one of the last yield evaluation
@@ -583,8 +681,8 @@ namespace hybeam
                 const double               lr = x > 1. ? continued_log(c.rate, c.log_rate, x) : 0.;
                 const double               a  = d.D3 * triax;
                 const double               a0 = d.D3 * c.triax;
-                if (c.exp_D3_triax > 0. && std::abs(a - a0) < 1e-3)
-                  c.exp_D3_triax *= exp_small(a - a0);
+                if (c.exp_D3_triax > 0. && std::abs(a - a0) < 3e-2)
+                  c.exp_D3_triax *= exp_mid(a - a0);
                 else
                   c.exp_D3_triax = std::exp(a);
                 c.triax = triax;
@@ -785,13 +883,19 @@ namespace hybeam
           x += dx;
           if (std::abs(dx) <= 1e-6 * x && G3 * dt * std::abs(ddz) <= 1e-6 * sig)
             {
-              // quadratic convergence: take the step without re-evaluating
-              // sigma_y (what remains of R1 is of order 1e-12 sigma_y)
+              // Quadratic convergence: take the step without re-evaluating
+              // sigma_y (what remains of R1 is of order 1e-12 sigma_y). The
+              // trial deviator at the new dz is exact (set_dz); its
+              // sigma_eq and 1/sigma_eq are continued to first order from
+              // the last iterate, sig + a ddz: the error, of order (G3 dt
+              // ddz / sig)^2 <= 1e-12 relative, is that of R1 (no square
+              // root and no division on the way out).
               ps.set_dz(dzc);
-              const double sig2 = equivalent<false>(ps.Sn);
-              if (!(x > 0. && x < sig2 / G3))
+              const double sig2     = sig + a * ddz;
+              const double inv_sig2 = inv_sig * (1. - a * ddz * inv_sig);
+              if (!(x > 0. && G3 * x < sig2))
                 break;
-              const double beta2 = (sig2 - G3 * x) / sig2;
+              const double beta2 = 1. - G3 * x * inv_sig2;
               scale<false>(ps.Sn, beta2);
               ps.update_pressure();
               sig_tr = sig2;
@@ -918,7 +1022,7 @@ namespace hybeam
       const double inv_rho_ratio = 1. / rho_ratio; // early: overlaps with the rest
       const double p_n           = st.p;
       const double inv_dt        = 1. / dt;
-      const double kappa0        = d.chi / (d.rho0 * d.c_p); // kappa = kappa0 / rr3
+      const double kappa0        = d.kappa0; // kappa = kappa0 / rr3
       YieldFunction yield(d, st.eps_p, st.temperature, inv_dt, plastic_model, st.cache);
       const double  sy0   = plastic_model ? yield.initial_yield() : 0.;
       const double  guess = st.eps_p_rate * dt;
@@ -1102,7 +1206,7 @@ namespace hybeam
       store(eps, st.strain);
       st.p = p;
       if (d.damage != DamageModel::none)
-        update_damage<three_d>(d, Sn, p, eps, ret.Delta, st);
+        update_damage<three_d>(d, Sn, p, eps, ret.Delta, sig_tr - G3 * ret.Delta, st);
     }
   } // namespace
 

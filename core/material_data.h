@@ -4,6 +4,7 @@
 
 #include <hybeam/core/material.h>
 
+#include <array>
 #include <limits>
 #include <string>
 
@@ -50,6 +51,24 @@ namespace hybeam
     double inv_dT_melt     = 0.;    ///< 1/(T_m - T_r)
     double inv_rho0        = 0.;    ///< 1/rho0
     double G43             = 0.;    ///< 4G/3
+    double kappa0          = 0.;    ///< chi/(rho0 c_p): adiabatic heating per unit plastic work density
+    /// Binomial coefficients C(a, k), k = 1..9, of (1 + u)^a for a = n and
+    /// a = m (power_from(), |u| < 3e-2).
+    using Binomial = std::array<double, 9>;
+    Binomial binom_n{}, binom_m{};
+
+    static Binomial
+    binomial(const double a)
+    {
+      Binomial c{};
+      double   ck = 1.;
+      for (unsigned int k = 1; k <= c.size(); ++k)
+        {
+          ck *= (a - (k - 1.)) / k;
+          c[k - 1] = ck;
+        }
+      return c;
+    }
 
     void
     finalize()
@@ -71,6 +90,9 @@ namespace hybeam
       cs_inv_q       = 1. / cs_q;
       inv_rho0       = 1. / rho0;
       G43            = 4. * G / 3.;
+      kappa0         = chi / (rho0 * c_p);
+      binom_n        = binomial(n);
+      binom_m        = binomial(m);
     }
   };
 } // namespace hybeam

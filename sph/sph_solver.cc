@@ -55,18 +55,25 @@ namespace hybeam
       const double b  = 0.5 * (B[0][1] + B[1][0]);
       const double d  = B[1][1];
       const double mm = 0.5 * (a + d);
-      const double r  = std::sqrt(0.25 * (a - d) * (a - d) + b * b);
+      const double r2 = 0.25 * (a - d) * (a - d) + b * b;
+      // Well conditioned (l2 > threshold l1 > 0, l1,2 = mm -+ r) without the
+      // square root: mm (1 - threshold) > r (1 + threshold) with mm > 0.
+      const double u = mm * (1. - threshold), w = 1. + threshold;
+      const auto inverse = [&]() {
+        const double s = 1. / (a * d - b * b);
+        C[0][0]        = s * d;
+        C[1][1]        = s * a;
+        C[0][1] = C[1][0] = -s * b;
+        return C;
+      };
+      if (mm > 0. && threshold >= 0. && threshold < 1. && u * u > r2 * w * w)
+        return inverse();
+      const double r  = std::sqrt(r2);
       const double l1 = mm + r, l2 = mm - r;
       if (!(l1 > 0.))
         return C;
       if (l2 > threshold * l1)
-        {
-          const double s = 1. / (a * d - b * b);
-          C[0][0]        = s * d;
-          C[1][1]        = s * a;
-          C[0][1] = C[1][0] = -s * b;
-          return C;
-        }
+        return inverse();
       // Rank one: keep the direction of the largest eigenvalue.
       double n0 = b, n1 = l1 - a;
       if (n0 * n0 + n1 * n1 < (l1 - d) * (l1 - d) + b * b)
@@ -1020,6 +1027,8 @@ namespace hybeam
     const bool        pstress = material.stress_state() == StressState::plane_stress;
     const auto        correction = params.gradient_correction;
     const double      thr     = params.correction_threshold;
+    const double      inv_rho0 = 1. / rho0;
+    const double      c_scale  = c_ref / c_ratio_ref; // c = c_ref c(rr3) / c(1)
     const bool        walls_stressed = params.wall_stress;
     block_fault.assign(std::max(nb, npb), std::string());
 
@@ -1032,6 +1041,14 @@ namespace hybeam
           pair_F[k] = kernel.evaluate(r, w);
           pair_W[k] = w;
         }
+    }, cheap_per_thread);
+
+    // Kernel volumes ks m_j / rho_j, once per particle rather than at each
+    // of its pairs (a division each).
+    vol.resize(N);
+    team.parallel_for(N, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        vol[i] = ks * m[i] / rho[i];
     }, cheap_per_thread);
 
     // (2) Per particle: gradient weights w_e of its pairs, velocity
@@ -1050,92 +1067,135 @@ namespace hybeam
           const Tensor<1, dim> &vi = v[i];
           const std::uint32_t   e0 = inc_offset[i], e1 = inc_offset[i + 1];
 
-          // Deformation gradient from the reference (TL) weights t_e.
-          Tensor<2, dim> Fd;
-          for (std::uint32_t en = e0; en < e1; ++en)
-            {
-              const std::uint32_t k = inc_entry[en] & index_mask;
-              const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-              const Tensor<1, dim> xji = x[j] - xi;
-              const Tensor<1, dim> &t  = inc_t[en];
-              for (unsigned int a = 0; a < dim; ++a)
-                for (unsigned int c2 = 0; c2 < dim; ++c2)
-                  Fd[a][c2] += xji[a] * t[c2];
-            }
-          Fdef[i] = Fd;
-
-          // Face particles: pushed-forward quadratic weights w = F^-T t_e
-          // (L = dF/dt F^-1, exact for quadratic fields such as bending;
-          // weights fitted at the current positions instead make the
-          // one-sided stencil unstable under stress). Elsewhere: the
-          // updated-Lagrangian corrected kernel gradient.
-          // Only while F is moderate (0.5 < J < 2, stretch ratio below 3): near
-          // a crack tip or in heavy plastic flow the reference stencil no
-          // longer describes the neighbourhood, and the updated-Lagrangian
-          // weights take over.
-          bool           pushed = false;
-          Tensor<2, dim> FinvT;
-          if (is_face[i])
-            {
-              const double J = dealii::determinant(Fd);
-              if (J > 0.5 && J < 2.)
-                {
-                  const Tensor<2, dim> Fi = dealii::invert(Fd);
-                  // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
-                  if (Fd.norm() * Fi.norm() < 3. * dim)
-                    {
-                      FinvT  = dealii::transpose(Fi);
-                      pushed = true;
-                    }
-                }
-            }
-          Tensor<2, dim> C;
-          if (!pushed)
-            {
-              if (correction == GradientCorrection::none)
-                C = dealii::unit_symmetric_tensor<dim>();
-              else
-                {
-                  Tensor<2, dim> Bm;
-                  for (std::uint32_t en = e0; en < e1; ++en)
-                    {
-                      const std::uint32_t k = inc_entry[en] & index_mask;
-                      const double        f = pair_f[k], F = pair_F[k];
-                      if (f == 0. || F == 0.)
-                        continue;
-                      const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-                      const Tensor<1, dim> xij = xi - x[j];
-                      const double         s   = f * ks * m[j] / rho[j] * F;
-                      for (unsigned int a = 0; a < dim; ++a)
-                        for (unsigned int c2 = 0; c2 < dim; ++c2)
-                          Bm[a][c2] -= s * xij[a] * xij[c2];
-                    }
-                  C = correction_matrix(Bm, thr);
-                }
-            }
-
-          Tensor<2, dim> L;
+          Tensor<2, dim> Fd, L;
           double         drho = 0.;
-          for (std::uint32_t en = e0; en < e1; ++en)
+          if (!is_face[i] && correction != GradientCorrection::none)
             {
-              const std::uint32_t k = inc_entry[en] & index_mask;
-              const double        f = pair_f[k];
-              const double        F = pair_F[k];
-              Tensor<1, dim>      w;
-              if (f != 0.)
+              // Interior particle: the updated-Lagrangian corrected kernel
+              // gradient w_e = s_e C x_ij (s_e = f V_j F_ij, C = B^-1). C is
+              // the same for all pairs of i, so one pass over the pairs
+              // gives F (reference weights), B, and the two sums that become
+              // L = sum v_ji (x) w_e = (sum s v_ji (x) x_ij) C^T and
+              // drho = -sum rho_j v_ji . w_e = -C : (sum s rho_j v_ji (x) x_ij).
+              Tensor<2, dim> Bm, A, Ar;
+              for (std::uint32_t en = e0; en < e1; ++en)
                 {
-                  const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-                  if (pushed)
-                    w = FinvT * inc_t[en];
-                  else if (F != 0.)
-                    w = (f * ks * m[j] / rho[j] * F) * (C * (xi - x[j]));
-                  const Tensor<1, dim> vji = v[j] - vi;
+                  const std::uint32_t   k   = inc_entry[en] & index_mask;
+                  const std::uint32_t   j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                  const Tensor<1, dim>  xji = x[j] - xi;
+                  const Tensor<1, dim> &t   = inc_t[en];
+                  const double          f = pair_f[k], F = pair_F[k];
+                  const double          s = (f != 0. && F != 0.) ? f * vol[j] * F : 0.;
+                  const Tensor<1, dim>  vji = v[j] - vi;
+                  const double          sr  = s * rho[j];
                   for (unsigned int a = 0; a < dim; ++a)
                     for (unsigned int c2 = 0; c2 < dim; ++c2)
-                      L[a][c2] += vji[a] * w[c2];
-                  drho -= rho[j] * (vji * w);
+                      {
+                        Fd[a][c2] += xji[a] * t[c2];
+                        Bm[a][c2] -= s * xji[a] * xji[c2];
+                        A[a][c2] -= s * vji[a] * xji[c2];
+                        Ar[a][c2] -= sr * vji[a] * xji[c2];
+                      }
+                  inc_w[en] = -s * xji; // s x_ij; times C below
                 }
-              inc_w[en] = w;
+              const Tensor<2, dim> C = correction_matrix(Bm, thr);
+              for (unsigned int a = 0; a < dim; ++a)
+                for (unsigned int c2 = 0; c2 < dim; ++c2)
+                  {
+                    drho -= C[a][c2] * Ar[a][c2];
+                    for (unsigned int d2 = 0; d2 < dim; ++d2)
+                      L[a][c2] += A[a][d2] * C[c2][d2];
+                  }
+              for (std::uint32_t en = e0; en < e1; ++en)
+                inc_w[en] = C * inc_w[en];
+              Fdef[i] = Fd;
+            }
+          else
+            {
+              // Deformation gradient from the reference (TL) weights t_e.
+              for (std::uint32_t en = e0; en < e1; ++en)
+                {
+                  const std::uint32_t k = inc_entry[en] & index_mask;
+                  const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                  const Tensor<1, dim> xji = x[j] - xi;
+                  const Tensor<1, dim> &t  = inc_t[en];
+                  for (unsigned int a = 0; a < dim; ++a)
+                    for (unsigned int c2 = 0; c2 < dim; ++c2)
+                      Fd[a][c2] += xji[a] * t[c2];
+                }
+              Fdef[i] = Fd;
+
+              // Face particles: pushed-forward quadratic weights w = F^-T t_e
+              // (L = dF/dt F^-1, exact for quadratic fields such as bending;
+              // weights fitted at the current positions instead make the
+              // one-sided stencil unstable under stress). Elsewhere: the
+              // updated-Lagrangian corrected kernel gradient.
+              // Only while F is moderate (0.5 < J < 2, stretch ratio below 3): near
+              // a crack tip or in heavy plastic flow the reference stencil no
+              // longer describes the neighbourhood, and the updated-Lagrangian
+              // weights take over.
+              bool           pushed = false;
+              Tensor<2, dim> FinvT;
+              if (is_face[i])
+                {
+                  const double J = dealii::determinant(Fd);
+                  if (J > 0.5 && J < 2.)
+                    {
+                      const Tensor<2, dim> Fi = dealii::invert(Fd);
+                      // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
+                      if (Fd.norm() * Fi.norm() < 3. * dim)
+                        {
+                          FinvT  = dealii::transpose(Fi);
+                          pushed = true;
+                        }
+                    }
+                }
+              Tensor<2, dim> C;
+              if (!pushed)
+                {
+                  if (correction == GradientCorrection::none)
+                    C = dealii::unit_symmetric_tensor<dim>();
+                  else
+                    {
+                      Tensor<2, dim> Bm;
+                      for (std::uint32_t en = e0; en < e1; ++en)
+                        {
+                          const std::uint32_t k = inc_entry[en] & index_mask;
+                          const double        f = pair_f[k], F = pair_F[k];
+                          if (f == 0. || F == 0.)
+                            continue;
+                          const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                          const Tensor<1, dim> xij = xi - x[j];
+                          const double         s   = f * vol[j] * F;
+                          for (unsigned int a = 0; a < dim; ++a)
+                            for (unsigned int c2 = 0; c2 < dim; ++c2)
+                              Bm[a][c2] -= s * xij[a] * xij[c2];
+                        }
+                      C = correction_matrix(Bm, thr);
+                    }
+                }
+
+              for (std::uint32_t en = e0; en < e1; ++en)
+                {
+                  const std::uint32_t k = inc_entry[en] & index_mask;
+                  const double        f = pair_f[k];
+                  const double        F = pair_F[k];
+                  Tensor<1, dim>      w;
+                  if (f != 0.)
+                    {
+                      const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                      if (pushed)
+                        w = FinvT * inc_t[en];
+                      else if (F != 0.)
+                        w = (f * vol[j] * F) * (C * (xi - x[j]));
+                      const Tensor<1, dim> vji = v[j] - vi;
+                      for (unsigned int a = 0; a < dim; ++a)
+                        for (unsigned int c2 = 0; c2 < dim; ++c2)
+                          L[a][c2] += vji[a] * w[c2];
+                      drho -= rho[j] * (vji * w);
+                    }
+                  inc_w[en] = w;
+                }
             }
 
           if (ki == Kind::free || (walls_stressed && ki == Kind::fixed))
@@ -1156,7 +1216,7 @@ namespace hybeam
                   L3[a][c2] = L[a][c2];
               try
                 {
-                  material.update(L3, dt, rho_next[i] / rho0, states[i]);
+                  material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
                 }
               catch (const std::exception &ex)
                 {
@@ -1175,21 +1235,22 @@ namespace hybeam
             for (unsigned int c2 = 0; c2 < dim; ++c2)
               sh[a][c2] = lambda * (st.S[a][c2] - (a == c2 ? st.p : 0.));
           // V_i sigma_hat_i / ks: the pair force on i is Pst_i w_ij - Pst_j w_ji.
-          Pst[i]    = (m[i] / rho_next[i]) * sh;
+          const double inv_rho = 1. / rho_next[i];
+          Pst[i]    = (m[i] * inv_rho) * sh;
           damage[i] = st.damage;
           // Hourglass control acts on particles whose springs are all intact:
           // once a spring broke, the particle's reference stencil changed and
           // the hourglass error would jump (and release work it never stored).
           hg_scale[i] = broken_count[i] == 0 ? 1. : 0.;
           // Contact size: shrinks with compression, never grows beyond dx.
-          psize[i] = std::min(1., dim == 2 ? std::sqrt(rho0 / rho_next[i]) : std::cbrt(rho0 / rho_next[i]));
+          psize[i] = std::min(1., dim == 2 ? std::sqrt(rho0 * inv_rho) : std::cbrt(rho0 * inv_rho));
           if (params.artificial_stress)
-            R[i] = (1. / (rho_next[i] * rho_next[i])) *
+            R[i] = (inv_rho * inv_rho) *
                    artificial_stress(sh, params.artificial_stress_epsilon);
           if (ki != Kind::slave || !pstress)
             {
-              const double rr3 = rho_next[i] / (rho0 * lambda);
-              c[i]             = c_ref * material.sound_speed(rr3) / c_ratio_ref;
+              const double rr3 = pstress ? rho_next[i] * inv_rho0 / lambda : rho_next[i] * inv_rho0;
+              c[i]             = c_scale * material.sound_speed(rr3);
             }
         }
     });
@@ -1319,10 +1380,13 @@ namespace hybeam
                         }
                       if (vx < 0.)
                         {
-                          const double mu   = h * vx / (r2 + h2);
+                          // one division for mu = h vx / (r2 + h2) and 1 / rbar
                           const double cbar = 0.5 * (cp[i] + cp[j]);
                           const double rbar = 0.5 * (rp[i] + rp[j]);
-                          const double Pi   = (-alpha * cbar * mu + beta * mu * mu) / rbar;
+                          const double q    = r2 + h2;
+                          const double inv  = 1. / (q * rbar);
+                          const double mu   = h * vx * rbar * inv;
+                          const double Pi   = (-alpha * cbar * mu + beta * mu * mu) * q * inv;
                           fa -= (f * mm * Pi) * g;
                         }
                     }

@@ -549,3 +549,47 @@ TEST(Material, RandomLoadingStaysOnOrInsideTheYieldSurface)
       EXPECT_GT(st.temperature, 300.) << to_string(s);
     }
 }
+
+// The continued powers of the yield function (eps_p^n and T*^m from the
+// pairs cached by the previous step, docs/theory_material.md §3) against
+// Material::yield_stress(), which evaluates the Johnson-Cook law with
+// std::pow and std::log directly: on every plastic step of a stretch at a
+// rate that jumps by up to a factor 3 from step to step (so the relative
+// change of eps_p and T* per step spreads over 1e-4 ... 1e-1, through all
+// three branches of power_from_u() in core/material.cc), sigma_eq /
+// sigma_y = 1 within 1e-10. The return maps converge to ~1e-12; a
+// continued power off by more than 1e-10 relative would show here (a
+// wrong series coefficient fails it).
+// Reference: the closed-form law, PHYSICS.md §2.
+TEST(Material, ContinuedPowersMatchTheClosedFormLaw)
+{
+  for (const StressState s : {StressState::plane_strain, StressState::plane_stress})
+    {
+      const Material     m = make_material("set preset = weldox460e", s);
+      std::mt19937       rng(4711);
+      std::uniform_real_distribution<double> u(0., 1.);
+      MaterialPointState st = m.initial_state();
+      unsigned int       bands[3] = {0, 0, 0}; // Delta/eps_n < 1e-3, < 3e-2, larger
+      for (unsigned int step = 0; step < 3000; ++step)
+        {
+          const double rate = 2e3 * std::pow(3., 2. * u(rng) - 1.);
+          dealii::Tensor<2, 3> L;
+          L[0][0] = rate;
+          L[1][1] = -0.5 * rate;
+          L[0][1] = 0.2 * rate;
+          const double eps_before = st.eps_p;
+          ASSERT_NO_THROW(m.update(L, 1e-7, 1., st)) << "step " << step;
+          if (st.eps_p > eps_before && eps_before > 0.)
+            {
+              const double rel = (st.eps_p - eps_before) / eps_before;
+              ++bands[rel < 1e-3 ? 0 : rel < 3e-2 ? 1 : 2];
+              EXPECT_NEAR(von_mises(st.S) / m.yield_stress(st), 1., 1e-10)
+                << to_string(s) << " step " << step;
+            }
+        }
+      // each branch taken often
+      EXPECT_GT(bands[0], 100u) << to_string(s);
+      EXPECT_GT(bands[1], 100u) << to_string(s);
+      EXPECT_GT(bands[2], 10u) << to_string(s);
+    }
+}

@@ -78,7 +78,14 @@ namespace hybeam
     }
 
     /// f(block, begin, end) for the blocks [k*block_size, (k+1)*block_size)
-    /// of [0, n); a thread takes a contiguous range of blocks.
+    /// of [0, n). The blocks are cut into one segment per pair of threads
+    /// (a thread left over gets its own): in a segment, one thread works
+    /// up from its start and the other down from its end, until they meet.
+    /// So each thread keeps about the same blocks from call to call (its
+    /// cache), and a thread on a slower core (the vCPUs of a VM do not
+    /// always run at the same speed) does fewer blocks instead of holding
+    /// up the other. Which thread runs a block never changes what the
+    /// block computes: results are the same on any thread count.
     template <typename F>
     void
     for_blocks(const std::size_t  n,
@@ -86,14 +93,43 @@ namespace hybeam
                const F &          f,
                const unsigned int max_threads = ~0u)
     {
-      const std::size_t n_blocks = (n + block_size - 1) / block_size;
-      parallel_for(
-        n_blocks,
-        [&](const std::size_t b0, const std::size_t b1) {
-          for (std::size_t k = b0; k < b1; ++k)
-            f(k, k * block_size, std::min(n, (k + 1) * block_size));
-        },
-        max_threads);
+      const std::size_t  n_blocks = (n + block_size - 1) / block_size;
+      const unsigned int nmax     = std::min(max_threads, n_threads());
+      const unsigned int nt       = n_blocks < 2 * nmax ? 1 : nmax;
+      const auto         block    = [&](const std::size_t k) {
+        f(k, k * block_size, std::min(n, (k + 1) * block_size));
+      };
+      if (nt == 1)
+        {
+          for (std::size_t k = 0; k < n_blocks; ++k)
+            block(k);
+          return;
+        }
+      // segment s: threads 2s and 2s+1; its share of the blocks is
+      // proportional to its number of threads
+      const unsigned int                          n_seg = (nt + 1) / 2;
+      std::unique_ptr<std::atomic<std::size_t>[]> left(new std::atomic<std::size_t>[n_seg]);
+      const auto seg_begin = [&](const unsigned int s) { return n_blocks * std::min(2 * s, nt) / nt; };
+      for (unsigned int s = 0; s < n_seg; ++s)
+        left[s].store(seg_begin(s + 1) - seg_begin(s), std::memory_order_relaxed);
+      run([&](const unsigned int t) {
+        if (t >= nt)
+          return;
+        const unsigned int s  = t / 2;
+        const std::size_t  b0 = seg_begin(s), b1 = seg_begin(s + 1);
+        const bool         up = (t % 2 == 0);
+        for (std::size_t i = 0;; ++i)
+          {
+            // claim one block of the segment; the claims of the two
+            // threads never exceed its size, so they never meet twice
+            std::size_t l = left[s].load(std::memory_order_relaxed);
+            while (l > 0 && !left[s].compare_exchange_weak(l, l - 1, std::memory_order_relaxed))
+              ;
+            if (l == 0)
+              return;
+            block(up ? b0 + i : b1 - 1 - i);
+          }
+      });
     }
 
     static std::size_t

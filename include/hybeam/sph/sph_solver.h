@@ -485,6 +485,7 @@ namespace hybeam
     // Particles (SoA).
     std::vector<dealii::Tensor<1, dim>> X, x, v, f_total, x_at_build, xsph_dv;
     std::vector<double>                 m, rho, rho_next, c;
+    std::vector<double>                 vol; ///< ks m / rho at the start of compute_forces (scratch)
     std::vector<unsigned char>          kinds, is_prescribed, is_wall;
     std::vector<MaterialPointState>     states;
     std::vector<dealii::Tensor<2, dim>> Pst; ///< V sigma_hat / ks: stress term of the pair forces
