@@ -81,16 +81,6 @@ namespace hybeam
         }
     }
 
-    // exp(x) for the thickness stretch: Taylor series for the small
-    // arguments of one time step (error < x^5/120 < 1e-17), libm otherwise.
-    inline double
-    exp_small(const double x)
-    {
-      if (std::abs(x) < 1e-3)
-        return 1. + x * (1. + x * (0.5 + x * (1. / 6. + x * (1. / 24.))));
-      return std::exp(x);
-    }
-
     // exp(x) for |x| < 3e-2: Taylor series to x^8 (Estrin's scheme; error
     // < x^9/9! < 6e-20).
     inline double
@@ -102,8 +92,10 @@ namespace hybeam
       return (q0 + q1 * x2) + (q2 + q3 * x2) * x4 + x8 * (1. / 40320.);
     }
 
-    // exp(x) and exp(-x) together, the same series as exp_small() (even and
-    // odd parts, evaluated in parallel: a shorter dependency chain).
+    // exp(x) and exp(-x) together for the thickness stretch: for the small
+    // arguments of one time step (|x| < 1e-3) the Taylor series to x^4
+    // (error < x^5/120 < 1e-17; even and odd parts evaluated in parallel, a
+    // shorter dependency chain), libm otherwise.
     inline void
     exp_pair_small(const double x, double &ep, double &em)
     {
@@ -404,8 +396,10 @@ namespace hybeam
      * The values are those of the closed-form law (what
      * Material::yield_stress() evaluates) to ~1e-15 per step: eps^n, T*^m
      * and ln(rate) are continued by short series from the nearest known
-     * pair (x, f(x)) while the relative change is below 1e-3 — within a
-     * step from the previous iterate, and at the start of a step from the
+     * pair (x, f(x)) while the relative change is below 1e-3 (the powers
+     * by a longer series up to 3e-2, power_from_u()) — from the start of
+     * the step within a step (ln(rate): from the previous iterate), and at
+     * the start of a step from the
      * pairs the last step left in MaterialPointState::cache (in steady
      * plastic flow no pow, exp or log is called at all). Chained over n
      * steps the round-off grows to at most ~n 1e-16 relative (1e-10 after
@@ -659,7 +653,7 @@ namespace hybeam
                   const double        p,
                   const Sym &         strain,
                   const double        Delta,
-                  const double        seq_plastic,
+                  const double        seq, ///< sigma_eq of S (plastic steps)
                   MaterialPointState &st)
     {
       double D = st.damage;
@@ -670,8 +664,6 @@ namespace hybeam
           case DamageModel::johnson_cook:
             if (Delta > 0.)
               {
-                // sigma_eq of S: sig_tr - 3 G Delta after the return
-                const double seq   = seq_plastic;
                 const double triax = seq > 0. ? -p / seq : 0.;
                 // ln(rate*) and exp(D3 triax) continued from the cached
                 // pairs (the rate is the one of the last yield evaluation

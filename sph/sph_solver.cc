@@ -1067,31 +1067,75 @@ namespace hybeam
           const Tensor<1, dim> &vi = v[i];
           const std::uint32_t   e0 = inc_offset[i], e1 = inc_offset[i + 1];
 
-          Tensor<2, dim> Fd, L;
-          double         drho = 0.;
-          if (!is_face[i] && correction != GradientCorrection::none)
+          // Deformation gradient from the reference (TL) weights t_e. Face
+          // particles need it first (below); the others get it in the
+          // pass over their pairs.
+          Tensor<2, dim> Fd;
+          const auto     add_F = [&](const std::uint32_t en, const Tensor<1, dim> &xji) {
+            const Tensor<1, dim> &t = inc_t[en];
+            for (unsigned int a = 0; a < dim; ++a)
+              for (unsigned int c2 = 0; c2 < dim; ++c2)
+                Fd[a][c2] += xji[a] * t[c2];
+          };
+          const auto partner = [&](const std::uint32_t en) {
+            const std::uint32_t k = inc_entry[en] & index_mask;
+            return (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+          };
+          const bool have_F = is_face[i];
+          if (have_F)
+            for (std::uint32_t en = e0; en < e1; ++en)
+              add_F(en, x[partner(en)] - xi);
+
+          // Face particles: pushed-forward quadratic weights w = F^-T t_e
+          // (L = dF/dt F^-1, exact for quadratic fields such as bending;
+          // weights fitted at the current positions instead make the
+          // one-sided stencil unstable under stress). Elsewhere: the
+          // updated-Lagrangian corrected kernel gradient.
+          // Only while F is moderate (0.5 < J < 2, stretch ratio below 3): near
+          // a crack tip or in heavy plastic flow the reference stencil no
+          // longer describes the neighbourhood, and the updated-Lagrangian
+          // weights take over.
+          bool           pushed = false;
+          Tensor<2, dim> FinvT;
+          if (is_face[i])
             {
-              // Interior particle: the updated-Lagrangian corrected kernel
-              // gradient w_e = s_e C x_ij (s_e = f V_j F_ij, C = B^-1). C is
-              // the same for all pairs of i, so one pass over the pairs
-              // gives F (reference weights), B, and the two sums that become
+              const double J = dealii::determinant(Fd);
+              if (J > 0.5 && J < 2.)
+                {
+                  const Tensor<2, dim> Fi = dealii::invert(Fd);
+                  // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
+                  if (Fd.norm() * Fi.norm() < 3. * dim)
+                    {
+                      FinvT  = dealii::transpose(Fi);
+                      pushed = true;
+                    }
+                }
+            }
+
+          Tensor<2, dim> L;
+          double         drho = 0.;
+          if (!pushed && correction != GradientCorrection::none)
+            {
+              // Corrected kernel gradient w_e = s_e C x_ij (s_e = f V_j
+              // F_ij, C = B^-1). C is the same for all pairs of i, so one
+              // pass over the pairs gives B and the two sums that become
               // L = sum v_ji (x) w_e = (sum s v_ji (x) x_ij) C^T and
               // drho = -sum rho_j v_ji . w_e = -C : (sum s rho_j v_ji (x) x_ij).
               Tensor<2, dim> Bm, A, Ar;
               for (std::uint32_t en = e0; en < e1; ++en)
                 {
-                  const std::uint32_t   k   = inc_entry[en] & index_mask;
-                  const std::uint32_t   j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-                  const Tensor<1, dim>  xji = x[j] - xi;
-                  const Tensor<1, dim> &t   = inc_t[en];
-                  const double          f = pair_f[k], F = pair_F[k];
-                  const double          s = (f != 0. && F != 0.) ? f * vol[j] * F : 0.;
-                  const Tensor<1, dim>  vji = v[j] - vi;
-                  const double          sr  = s * rho[j];
+                  const std::uint32_t  k   = inc_entry[en] & index_mask;
+                  const std::uint32_t  j   = partner(en);
+                  const Tensor<1, dim> xji = x[j] - xi;
+                  if (!have_F)
+                    add_F(en, xji);
+                  const double         f = pair_f[k], F = pair_F[k];
+                  const double         s = (f != 0. && F != 0.) ? f * vol[j] * F : 0.;
+                  const Tensor<1, dim> vji = v[j] - vi;
+                  const double         sr  = s * rho[j];
                   for (unsigned int a = 0; a < dim; ++a)
                     for (unsigned int c2 = 0; c2 < dim; ++c2)
                       {
-                        Fd[a][c2] += xji[a] * t[c2];
                         Bm[a][c2] -= s * xji[a] * xji[c2];
                         A[a][c2] -= s * vji[a] * xji[c2];
                         Ar[a][c2] -= sr * vji[a] * xji[c2];
@@ -1108,86 +1152,26 @@ namespace hybeam
                   }
               for (std::uint32_t en = e0; en < e1; ++en)
                 inc_w[en] = C * inc_w[en];
-              Fdef[i] = Fd;
             }
           else
             {
-              // Deformation gradient from the reference (TL) weights t_e.
+              // Pushed-forward weights, or plain kernel gradients.
               for (std::uint32_t en = e0; en < e1; ++en)
                 {
-                  const std::uint32_t k = inc_entry[en] & index_mask;
-                  const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                  const std::uint32_t  k   = inc_entry[en] & index_mask;
+                  const std::uint32_t  j   = partner(en);
                   const Tensor<1, dim> xji = x[j] - xi;
-                  const Tensor<1, dim> &t  = inc_t[en];
-                  for (unsigned int a = 0; a < dim; ++a)
-                    for (unsigned int c2 = 0; c2 < dim; ++c2)
-                      Fd[a][c2] += xji[a] * t[c2];
-                }
-              Fdef[i] = Fd;
-
-              // Face particles: pushed-forward quadratic weights w = F^-T t_e
-              // (L = dF/dt F^-1, exact for quadratic fields such as bending;
-              // weights fitted at the current positions instead make the
-              // one-sided stencil unstable under stress). Elsewhere: the
-              // updated-Lagrangian corrected kernel gradient.
-              // Only while F is moderate (0.5 < J < 2, stretch ratio below 3): near
-              // a crack tip or in heavy plastic flow the reference stencil no
-              // longer describes the neighbourhood, and the updated-Lagrangian
-              // weights take over.
-              bool           pushed = false;
-              Tensor<2, dim> FinvT;
-              if (is_face[i])
-                {
-                  const double J = dealii::determinant(Fd);
-                  if (J > 0.5 && J < 2.)
-                    {
-                      const Tensor<2, dim> Fi = dealii::invert(Fd);
-                      // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
-                      if (Fd.norm() * Fi.norm() < 3. * dim)
-                        {
-                          FinvT  = dealii::transpose(Fi);
-                          pushed = true;
-                        }
-                    }
-                }
-              Tensor<2, dim> C;
-              if (!pushed)
-                {
-                  if (correction == GradientCorrection::none)
-                    C = dealii::unit_symmetric_tensor<dim>();
-                  else
-                    {
-                      Tensor<2, dim> Bm;
-                      for (std::uint32_t en = e0; en < e1; ++en)
-                        {
-                          const std::uint32_t k = inc_entry[en] & index_mask;
-                          const double        f = pair_f[k], F = pair_F[k];
-                          if (f == 0. || F == 0.)
-                            continue;
-                          const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-                          const Tensor<1, dim> xij = xi - x[j];
-                          const double         s   = f * vol[j] * F;
-                          for (unsigned int a = 0; a < dim; ++a)
-                            for (unsigned int c2 = 0; c2 < dim; ++c2)
-                              Bm[a][c2] -= s * xij[a] * xij[c2];
-                        }
-                      C = correction_matrix(Bm, thr);
-                    }
-                }
-
-              for (std::uint32_t en = e0; en < e1; ++en)
-                {
-                  const std::uint32_t k = inc_entry[en] & index_mask;
-                  const double        f = pair_f[k];
-                  const double        F = pair_F[k];
-                  Tensor<1, dim>      w;
+                  if (!have_F)
+                    add_F(en, xji);
+                  const double   f = pair_f[k];
+                  const double   F = pair_F[k];
+                  Tensor<1, dim> w;
                   if (f != 0.)
                     {
-                      const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
                       if (pushed)
                         w = FinvT * inc_t[en];
                       else if (F != 0.)
-                        w = (f * vol[j] * F) * (C * (xi - x[j]));
+                        w = (-f * vol[j] * F) * xji;
                       const Tensor<1, dim> vji = v[j] - vi;
                       for (unsigned int a = 0; a < dim; ++a)
                         for (unsigned int c2 = 0; c2 < dim; ++c2)
@@ -1197,6 +1181,7 @@ namespace hybeam
                   inc_w[en] = w;
                 }
             }
+          Fdef[i] = Fd;
 
           if (ki == Kind::free || (walls_stressed && ki == Kind::fixed))
             {

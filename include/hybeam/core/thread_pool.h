@@ -60,8 +60,7 @@ namespace hybeam
     void
     parallel_for(const std::size_t n, const F &f, const unsigned int max_threads = ~0u)
     {
-      const unsigned int nmax = std::min(max_threads, n_threads());
-      const unsigned int nt   = n < 2 * nmax ? 1 : nmax;
+      const unsigned int nt = team_size(n, max_threads);
       if (nt == 1)
         {
           if (n > 0)
@@ -94,8 +93,7 @@ namespace hybeam
                const unsigned int max_threads = ~0u)
     {
       const std::size_t  n_blocks = (n + block_size - 1) / block_size;
-      const unsigned int nmax     = std::min(max_threads, n_threads());
-      const unsigned int nt       = n_blocks < 2 * nmax ? 1 : nmax;
+      const unsigned int nt       = team_size(n_blocks, max_threads);
       const auto         block    = [&](const std::size_t k) {
         f(k, k * block_size, std::min(n, (k + 1) * block_size));
       };
@@ -107,28 +105,22 @@ namespace hybeam
         }
       // segment s: threads 2s and 2s+1; its share of the blocks is
       // proportional to its number of threads
-      const unsigned int                          n_seg = (nt + 1) / 2;
-      std::unique_ptr<std::atomic<std::size_t>[]> left(new std::atomic<std::size_t>[n_seg]);
+      const unsigned int                             n_seg = (nt + 1) / 2;
+      std::unique_ptr<std::atomic<std::ptrdiff_t>[]> left(new std::atomic<std::ptrdiff_t>[n_seg]);
       const auto seg_begin = [&](const unsigned int s) { return n_blocks * std::min(2 * s, nt) / nt; };
       for (unsigned int s = 0; s < n_seg; ++s)
-        left[s].store(seg_begin(s + 1) - seg_begin(s), std::memory_order_relaxed);
+        left[s].store(std::ptrdiff_t(seg_begin(s + 1) - seg_begin(s)), std::memory_order_relaxed);
       run([&](const unsigned int t) {
         if (t >= nt)
           return;
         const unsigned int s  = t / 2;
         const std::size_t  b0 = seg_begin(s), b1 = seg_begin(s + 1);
         const bool         up = (t % 2 == 0);
-        for (std::size_t i = 0;; ++i)
-          {
-            // claim one block of the segment; the claims of the two
-            // threads never exceed its size, so they never meet twice
-            std::size_t l = left[s].load(std::memory_order_relaxed);
-            while (l > 0 && !left[s].compare_exchange_weak(l, l - 1, std::memory_order_relaxed))
-              ;
-            if (l == 0)
-              return;
-            block(up ? b0 + i : b1 - 1 - i);
-          }
+        // Claim one block at a time: the two threads' successful claims
+        // add up to exactly the segment's blocks, taken from opposite
+        // ends, so no block is taken twice or left out.
+        for (std::size_t i = 0; left[s].fetch_sub(1, std::memory_order_relaxed) > 0; ++i)
+          block(up ? b0 + i : b1 - 1 - i);
       });
     }
 
@@ -139,6 +131,15 @@ namespace hybeam
     }
 
   private:
+    /// Threads for a loop over @p n units: one unless each thread gets at
+    /// least two.
+    unsigned int
+    team_size(const std::size_t n, const unsigned int max_threads) const
+    {
+      const unsigned int nmax = std::min(max_threads, n_threads());
+      return n < 2 * std::size_t(nmax) ? 1 : nmax;
+    }
+
     /// Run task(t) for t = 0..n_threads()-1, t = 0 on the calling thread.
     /// Rethrows the first exception (by thread number) after all finished.
     void
