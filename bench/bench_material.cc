@@ -135,6 +135,16 @@ namespace
         false);
   }
 
+  // Johnson-Cook model in the elastic range (the state of most points of an
+  // impact away from the plastic zones): the yield check on top of the
+  // elastic update.
+  template <StressState s>
+  void
+  BM_JohnsonCookElastic(benchmark::State &bench)
+  {
+    run(bench, make_material(jc_body, s), false);
+  }
+
   template <StressState s>
   void
   BM_JohnsonCookPlastic(benchmark::State &bench)
@@ -154,6 +164,8 @@ BENCHMARK_TEMPLATE(BM_Elastic, StressState::plane_strain)->Name("elastic/plane_s
 BENCHMARK_TEMPLATE(BM_Elastic, StressState::plane_stress)->Name("elastic/plane_stress");
 BENCHMARK_TEMPLATE(BM_Elastic, StressState::three_dimensional)->Name("elastic/3d");
 BENCHMARK_TEMPLATE(BM_ElasticMieGruneisen, StressState::plane_strain)->Name("elastic_mie_gruneisen/plane_strain");
+BENCHMARK_TEMPLATE(BM_JohnsonCookElastic, StressState::plane_strain)->Name("johnson_cook_elastic/plane_strain");
+BENCHMARK_TEMPLATE(BM_JohnsonCookElastic, StressState::plane_stress)->Name("johnson_cook_elastic/plane_stress");
 BENCHMARK_TEMPLATE(BM_JohnsonCookPlastic, StressState::plane_strain)->Name("johnson_cook_plastic/plane_strain");
 BENCHMARK_TEMPLATE(BM_JohnsonCookPlastic, StressState::plane_stress)->Name("johnson_cook_plastic/plane_stress");
 BENCHMARK_TEMPLATE(BM_JohnsonCookPlastic, StressState::three_dimensional)->Name("johnson_cook_plastic/3d");

@@ -530,6 +530,7 @@ namespace hybeam
     const auto cell_range = [&](const std::size_t c_begin, const std::size_t c_end) {
     alignas(64) double ue[n_dofs], ve[n_dofs];
     alignas(64) double Gu[dim][dim][QS], Gv[dim][dim][QS], Pw[dim][dim][QS];
+    alignas(64) double Fi[dim][dim][QS], Lq[dim][dim][QS], Sw[dim][dim][QS], Jq[QS], Jmq[QS];
     for (std::size_t c = c_begin; c < c_end; ++c)
       {
         CellData &  cd  = cells[c];
@@ -627,22 +628,27 @@ namespace hybeam
           for (unsigned int i = 0; i < dim; ++i)
             for (unsigned int j = 0; j < dim; ++j)
               Pw[i][j][q] = 0.;
-        for (unsigned int q = 0; q < n_qp; ++q)
+        if (linear_elastic)
           {
-            const double w = wq[q];
-            double       P[dim][dim];
-            if (linear_elastic)
+            for (unsigned int q = 0; q < n_qp; ++q)
               {
                 double tr = 0.;
                 for (unsigned int i = 0; i < dim; ++i)
                   tr += Gu[i][i][q];
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
-                    P[i][j] = G * (Gu[i][j][q] + Gu[j][i][q]) + (i == j ? lam * tr : 0.);
+                    Pw[i][j][q] =
+                      (G * (Gu[i][j][q] + Gu[j][i][q]) + (i == j ? lam * tr : 0.)) * wq[q];
               }
-            else
+          }
+        else
+          {
+            // (a) At all points at once (q innermost: SIMD lanes; the padded
+            // lanes have F = I): F, the midpoint F_m = F - dt/2 Fdot, their
+            // determinants and inverses, L = Fdot F_m^-1.
+            for (unsigned int q = 0; q < QS; ++q)
               {
-                double F[dim][dim], Fm[dim][dim], Fi[dim][dim], Fmi[dim][dim];
+                double F[dim][dim], Fm[dim][dim], Fmi[dim][dim], Fiq[dim][dim];
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
                     {
@@ -651,8 +657,30 @@ namespace hybeam
                     }
                 const double J  = det<dim>(F);
                 const double Jm = det<dim>(Fm);
+                Jq[q]           = J;
+                Jmq[q]          = Jm;
+                inverse<dim>(F, J, Fiq);
+                inverse<dim>(Fm, Jm, Fmi);
+                for (unsigned int i = 0; i < dim; ++i)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    {
+                      double l = 0.;
+                      for (unsigned int k = 0; k < dim; ++k)
+                        l += Gv[i][k][q] * Fmi[k][j];
+                      Lq[i][j][q] = l;
+                      Fi[i][j][q] = Fiq[i][j];
+                      Sw[i][j][q] = 0.;
+                    }
+              }
+
+            // (b) Point by point: the material update, then w J3 sigma
+            // (bulk viscosity included) into the lanes.
+            for (unsigned int q = 0; q < n_qp; ++q)
+              {
+                const double        w  = wq[q];
+                const double        J  = Jq[q];
                 MaterialPointState &st = cd.states[q];
-                if (!(J > 0.) || !(Jm > 0.))
+                if (!(J > 0.) || !(Jmq[q] > 0.))
                   {
                     if (params.erosion && std::isfinite(J))
                       {
@@ -666,19 +694,12 @@ namespace hybeam
                       }
                     continue; // no force from this point
                   }
-                inverse<dim>(F, J, Fi);
-                inverse<dim>(Fm, Jm, Fmi);
-                Tensor<2, 3> L;
-                for (unsigned int i = 0; i < dim; ++i)
-                  for (unsigned int j = 0; j < dim; ++j)
-                    {
-                      double s = 0.;
-                      for (unsigned int k = 0; k < dim; ++k)
-                        s += Gv[i][k][q] * Fmi[k][j];
-                      L[i][j] = s;
-                    }
                 if (update_state)
                   {
+                    Tensor<2, 3> L;
+                    for (unsigned int i = 0; i < dim; ++i)
+                      for (unsigned int j = 0; j < dim; ++j)
+                        L[i][j] = Lq[i][j][q];
                     mat.update(L, dt, 1. / J, st);
                     if (params.erosion && st.damage >= params.erosion_damage)
                       erode = true;
@@ -691,7 +712,7 @@ namespace hybeam
                 // Bulk viscosity in compression.
                 double trD = 0.;
                 for (unsigned int i = 0; i < dim; ++i)
-                  trD += L[i][i];
+                  trD += Lq[i][i][q];
                 if (trD < 0. && (c1 > 0. || c2 > 0.))
                   {
                     const double l   = cell_length0[c] * std::sqrt(std::abs(J)) / p;
@@ -701,20 +722,25 @@ namespace hybeam
                     for (unsigned int i = 0; i < dim; ++i)
                       sigma[i][i] -= qv;
                   }
+                const double J3w = J3 * w;
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
-                    {
-                      double s = 0.;
-                      for (unsigned int k = 0; k < dim; ++k)
-                        s += sigma[i][k] * Fi[j][k];
-                      P[i][j] = J3 * s;
-                    }
+                    Sw[i][j][q] = J3w * sigma[i][j];
                 cell_int += st.w_int * w;
                 cell_plastic += st.w_p * w;
               }
-            for (unsigned int i = 0; i < dim; ++i)
-              for (unsigned int j = 0; j < dim; ++j)
-                Pw[i][j][q] = P[i][j] * w;
+
+            // (c) First Piola stress times the weight, P w = (w J3 sigma)
+            // F^-T, at all points at once.
+            for (unsigned int q = 0; q < QS; ++q)
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  {
+                    double s = 0.;
+                    for (unsigned int k = 0; k < dim; ++k)
+                      s += Sw[i][k][q] * Fi[j][k][q];
+                    Pw[i][j][q] = s;
+                  }
           }
         res.erode         = erode;
         res.internal      = cell_int;

@@ -251,6 +251,7 @@ namespace hybeam
     r.array(pair_changed, P, "pair change flags");
     r.array(inc_offset, N + 1, "incidence offsets");
     r.array(inc_entry, 2 * P, "incidence entries");
+    build_partners();
     r.array(inc_w, 2 * P, "gradient weights");
     r.array(inc_t, 2 * P, "reference weights");
 

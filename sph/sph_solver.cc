@@ -589,6 +589,19 @@ namespace hybeam
     inc_t.assign(inc_entry.size(), Tensor<1, dim>());
     is_face.assign(N, 0);
     all_reference_dirty = true;
+    build_partners();
+  }
+
+  template <int dim>
+  void
+  SPHSolver<dim>::build_partners()
+  {
+    inc_partner.resize(inc_entry.size());
+    for (std::size_t en = 0; en < inc_entry.size(); ++en)
+      {
+        const std::uint32_t k = inc_entry[en] & index_mask;
+        inc_partner[en]       = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+      }
   }
 
   template <int dim>
@@ -1077,10 +1090,7 @@ namespace hybeam
               for (unsigned int c2 = 0; c2 < dim; ++c2)
                 Fd[a][c2] += xji[a] * t[c2];
           };
-          const auto partner = [&](const std::uint32_t en) {
-            const std::uint32_t k = inc_entry[en] & index_mask;
-            return (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
-          };
+          const auto partner = [&](const std::uint32_t en) { return inc_partner[en]; };
           const bool have_F = is_face[i];
           if (have_F)
             for (std::uint32_t en = e0; en < e1; ++en)

@@ -451,6 +451,8 @@ namespace hybeam
     void
     build_incidence();
     void
+    build_partners();
+    void
     rebuild_neighbour_lists();
     bool
     needs_rebuild() const;
@@ -504,6 +506,9 @@ namespace hybeam
     // Incidence (CSR): for particle i the entries inc[off[i]..off[i+1]) are
     // pair indices, with the top bit set when i is the pair's second particle.
     std::vector<std::uint32_t> inc_offset, inc_entry;
+    // The other particle of each incidence (derived from inc_entry, so that
+    // the particle loop reads x_j without going through the pair).
+    std::vector<std::uint32_t> inc_partner;
     // Gradient weight of each incidence: L_i = sum_e (v_j - v_i) (x) w_e, and
     // the incidence slots of the two ends of each pair.
     std::vector<dealii::Tensor<1, dim>> inc_w;
