@@ -593,3 +593,60 @@ TEST(Material, ContinuedPowersMatchTheClosedFormLaw)
       EXPECT_GT(bands[2], 10u) << to_string(s);
     }
 }
+
+// A plastic model inside its elastic range: every update of a point whose
+// last step was elastic goes through the elastic-first path
+// (docs/theory_material.md §5), which must give the elastic update of the
+// same constants. Reference: the same material with `strength model =
+// elastic` (the elastic-only code), fed the same random small velocity
+// gradients with spin; all state fields agree within 1e-12 of their scale
+// (the two are compiled separately, so the last bits may differ), and the
+// Johnson-Cook point never yields (stresses stay below 100 MPa, A = 499
+// MPa).
+TEST(Material, ElasticRangeOfAPlasticModelIsTheElasticUpdate)
+{
+  for (const StressState s :
+       {StressState::plane_strain, StressState::plane_stress, StressState::three_dimensional})
+    {
+      const Material jc = make_material("set preset = weldox460e", s);
+      const Material el = make_material("set preset = weldox460e\nset strength model = elastic", s);
+      std::mt19937   rng(2026);
+      std::uniform_real_distribution<double> u(-1., 1.);
+      MaterialPointState a = jc.initial_state(), b = el.initial_state();
+      double             rho_ratio = 1.;
+      const unsigned int nd        = (s == StressState::three_dimensional ? 3 : 2);
+      double             max_seq   = 0.;
+      for (unsigned int step = 0; step < 300; ++step)
+        {
+          dealii::Tensor<2, 3> L;
+          for (unsigned int i = 0; i < nd; ++i)
+            for (unsigned int j = 0; j < nd; ++j)
+              L[i][j] = 1e2 * u(rng);
+          const double dt = 1e-7 * (1. + 0.5 * u(rng));
+          double       trL = 0.;
+          for (unsigned int i = 0; i < nd; ++i)
+            trL += L[i][i];
+          rho_ratio *= std::exp(-trL * dt);
+          jc.update(L, dt, rho_ratio, a);
+          el.update(L, dt, rho_ratio, b);
+          ASSERT_EQ(a.eps_p, 0.) << to_string(s) << " step " << step;
+          const double sc = 1. + std::abs(b.S.norm()) + std::abs(b.p); // [Pa]
+          for (unsigned int i = 0; i < 3; ++i)
+            for (unsigned int j = 0; j < 3; ++j)
+              {
+                ASSERT_NEAR(a.S[i][j], b.S[i][j], 1e-12 * sc) << to_string(s) << " step " << step;
+                ASSERT_NEAR(a.strain[i][j], b.strain[i][j], 1e-12 * (1e-6 + b.strain.norm()))
+                  << to_string(s) << " step " << step;
+              }
+          ASSERT_NEAR(a.p, b.p, 1e-12 * sc) << to_string(s) << " step " << step;
+          ASSERT_NEAR(a.w_int, b.w_int, 1e-12 * (1. + std::abs(b.w_int))) << to_string(s);
+          ASSERT_NEAR(a.e_int, b.e_int, 1e-12 * (1. + std::abs(b.e_int))) << to_string(s);
+          ASSERT_NEAR(a.thickness_stretch, b.thickness_stretch, 1e-14) << to_string(s);
+          ASSERT_EQ(a.temperature, b.temperature) << to_string(s);
+          ASSERT_EQ(a.eps_p_rate, 0.) << to_string(s);
+          max_seq = std::max(max_seq, von_mises(a.S));
+        }
+      EXPECT_GT(max_seq, 1e6) << to_string(s); // the loading did something
+      EXPECT_LT(max_seq, 1e8) << to_string(s); // and stayed elastic
+    }
+}
