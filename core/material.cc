@@ -959,9 +959,11 @@ namespace hybeam
     }
 
     // One material-point update. With elastic_first (plastic models only),
-    // the elastic update with a yield check at the end: it returns false,
-    // leaving st as it was, when the point yields (or the elastic D_zz
-    // iteration fails), and the caller then runs the full update. The
+    // the elastic update with a yield check at the end: it returns false when
+    // the point yields (or the elastic D_zz iteration fails), having written
+    // nothing of st but the yield-function cache (which it leaves consistent:
+    // the pairs at the start-of-step values), and the caller then runs the
+    // full update. The
     // elastic-first instantiation passes nothing by address to the plastic
     // solvers, so its state stays in registers: a third faster at elastic
     // points of a plastic model (bench_material johnson_cook_elastic).
