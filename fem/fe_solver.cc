@@ -624,12 +624,12 @@ namespace hybeam
 
         bool   erode    = false;
         double cell_int = 0., cell_plastic = 0.;
-        for (unsigned int q = 0; q < QS; ++q)
-          for (unsigned int i = 0; i < dim; ++i)
-            for (unsigned int j = 0; j < dim; ++j)
-              Pw[i][j][q] = 0.;
         if (linear_elastic)
           {
+            for (unsigned int q = n_qp; q < QS; ++q) // padded lanes
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  Pw[i][j][q] = 0.;
             for (unsigned int q = 0; q < n_qp; ++q)
               {
                 double tr = 0.;

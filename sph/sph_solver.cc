@@ -659,7 +659,7 @@ namespace hybeam
         const double        f = pair_f[k];
         if (f == 0. || pair_F0[k] == 0.)
           continue;
-        const std::uint32_t  j   = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+        const std::uint32_t  j   = inc_partner[en];
         const Tensor<1, dim> Xij = X[i] - X[j];
         const Tensor<1, dim> g0  = pair_F0[k] * Xij;
         const double         fV0 = f * ks * m[j] / rho0;
@@ -680,7 +680,7 @@ namespace hybeam
             const std::uint32_t k = inc_entry[en] & index_mask;
             if (pair_f[k] == 0. || pair_W0[k] == 0.)
               continue;
-            const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+            const std::uint32_t j = inc_partner[en];
             fit.add(X[j] - X[i], pair_f[k] * pair_W0[k] * ks * m[j] / rho0, h);
           }
         if (fit.factorize())
@@ -688,7 +688,7 @@ namespace hybeam
             for (std::uint32_t en = e0; en < e1; ++en)
               {
                 const std::uint32_t k = inc_entry[en] & index_mask;
-                const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                const std::uint32_t j = inc_partner[en];
                 inc_t[en] = (pair_f[k] == 0. || pair_W0[k] == 0.) ?
                               Tensor<1, dim>() :
                               fit.weight(X[j] - X[i], pair_f[k] * pair_W0[k] * ks * m[j] / rho0, h);
@@ -708,7 +708,7 @@ namespace hybeam
             inc_t[en] = Tensor<1, dim>();
             continue;
           }
-        const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+        const std::uint32_t j = inc_partner[en];
         inc_t[en]             = (f * ks * m[j] / rho0 * pair_F0[k]) * (C0 * (X[i] - X[j]));
       }
   }
@@ -966,7 +966,7 @@ namespace hybeam
                 for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
                   {
                     const std::uint32_t k = inc_entry[en] & index_mask;
-                    const std::uint32_t j = (inc_entry[en] & second_bit) ? pair_i[k] : pair_j[k];
+                    const std::uint32_t j = inc_partner[en];
                     if (pair_f[k] == 0. || pair_W[k] == 0.)
                       continue;
                     dv += (pair_f[k] * ks * m[j] * pair_W[k] * 2. / (rho[i] + rho[j])) * (v[j] - v[i]);
