@@ -368,6 +368,36 @@ namespace hybeam
         return o.fails ? BracketSearch::Result::fails : BracketSearch::Result::holds;
       }
 
+      // A run folder that an interrupted search left behind (the run was
+      // stopped: summary.json says "interrupted", or the run was killed
+      // before it wrote one) holds no result. The resumed search plans its
+      // rounds from the bracket it has, so it may never come back to that
+      // velocity, and the folder would sit beside the table without a row.
+      // It is removed; a folder with any other status (completed with other
+      // parameters, numerical fault) is kept for the user.
+      void
+      remove_if_interrupted(const fs::path &folder, const std::string &label,
+                            StudyContext &context)
+      {
+        std::error_code ec;
+        const fs::path  file = folder / "summary.json";
+        std::string     status;
+        if (fs::exists(file, ec))
+          try
+            {
+              status = Summary::read(file.string()).text("status", "");
+            }
+          catch (const InputError &)
+            {
+              status = ""; // half-written when the run was stopped
+            }
+        if (!status.empty() && status != "interrupted")
+          return;
+        fs::remove_all(folder, ec);
+        context.out() << label << ": interrupted earlier, no result; its folder is removed"
+                      << (ec ? " (failed: " + ec.message() + ")" : std::string()) << std::endl;
+      }
+
       // Completed runs already in the search folder, at grid velocities
       // inside [min, max]: their results are known without running.
       void
@@ -390,7 +420,10 @@ namespace hybeam
               continue;
             const auto c = context.cached(s.spec(v), /*quiet=*/true);
             if (!c)
-              continue;
+              {
+                remove_if_interrupted(fs::path(s.folder) / n, s.label + n, context);
+                continue;
+              }
             s.runs[s.search.grid().round(v)] = *c;
             s.search.add_result(v, result_of(*c, b));
             context.out() << s.label << n << ": completed earlier, not rerun" << std::endl;

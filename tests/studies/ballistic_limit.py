@@ -83,6 +83,16 @@ t.check(not interrupted_early and p.returncode == 4,
 before = completed_runs()
 t.check(len(before) >= 2, f"completed runs kept after the interruption: {sorted(before)}")
 
+# Folders of runs cut before they finished, at velocities the resumed search
+# may never come back to: one whose summary.json says "interrupted", one
+# killed before it wrote any (both as hybeam leaves them). The resume must
+# remove them, so that the folder holds only the runs in the table.
+for name, status in (("v_7", "interrupted"), ("v_11", None)):
+    os.makedirs(os.path.join(FOLDER, name), exist_ok=True)
+    if status:
+        with open(os.path.join(FOLDER, name, "summary.json"), "w") as fh:
+            json.dump({"status": status}, fh)
+
 # 2. Resume.
 start = time.time()
 q = subprocess.run(CMD, capture_output=True, text=True, timeout=1800)
@@ -95,6 +105,11 @@ for name, mtime in sorted(before.items()):
             os.stat(f).st_mtime_ns == mtime,
             f"{name} finished before the interruption is not rerun (log line, mtime unchanged)")
     t.check(f"{name}: started" not in q.stdout, f"{name} is not started again")
+
+for name in ("v_7", "v_11"):
+    t.check(f"{name}: interrupted earlier, no result; its folder is removed" in q.stdout and
+            (not os.path.isdir(os.path.join(FOLDER, name)) or name in completed_runs()),
+            f"{name}, a run cut before it finished, is removed on resume (log line)")
 
 with open(os.path.join(FOLDER, "ballistic_limit.json")) as f:
     res = json.load(f)
