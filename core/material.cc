@@ -38,6 +38,12 @@ namespace hybeam
       return s;
     }
 
+    inline Sym
+    load_sym(const dealii::SymmetricTensor<2, 3> &t)
+    {
+      return load(t);
+    }
+
     inline void
     store(const Sym &s, dealii::SymmetricTensor<2, 3> &t)
     {
@@ -1237,6 +1243,206 @@ namespace hybeam
       if (st.eps_p_rate > 0. || !update_point<kind, true, true>(d, L, dt, rho_ratio, st))
         update_point<kind, true>(d, L, dt, rho_ratio, st);
     }
+
+    // ------------------------------------------------ points in SIMD lanes
+
+    // Four doubles in one register (AVX2; two SSE2 registers without it).
+    typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
+    constexpr unsigned int n_lanes = 4;
+
+    // YieldFunction(d, eps_p, T, ..., cache).initial_yield() without the
+    // pow/exp/log and the two divisions of its start(), when the cache
+    // already holds the pairs at eps_p and T*: start() would then take
+    // them as they are (the series at u = 0 is exactly 1) and write the
+    // same values back. False when it does not (the caller then builds the
+    // YieldFunction).
+    inline bool
+    cached_initial_yield(const Data &d, const MaterialPointState &s, double &sy0)
+    {
+      double pw0 = 0.;
+      if (d.linear_static)
+        pw0 = s.eps_p;
+      else if (s.eps_p > 0.)
+        {
+          if (s.cache.eps != s.eps_p)
+            return false;
+          pw0 = s.cache.eps_pow_n;
+        }
+      double theta0 = 1.;
+      if (d.thermal_soften)
+        {
+          const double Ts0 = (s.temperature - d.T_ref) * d.inv_dT_melt;
+          if (Ts0 >= 1.)
+            theta0 = 0.;
+          else if (Ts0 > 0.)
+            {
+              double tm0 = Ts0;
+              if (d.m != 1.)
+                {
+                  if (s.cache.Ts != Ts0)
+                    return false;
+                  tm0 = s.cache.Ts_pow_m;
+                }
+              theta0 = 1. - tm0;
+            }
+        }
+      sy0 = (d.A + d.B * pw0) * theta0;
+      return true;
+    }
+
+    // The plane-stress elastic-first update (linear EOS) of up to four points
+    // at once: the operations of update_point<plane_stress, true, true>() on
+    // the path it takes when the D_zz predictor needs no residual check
+    // (|dz dt| <= 1e-6, rr3 < 100; always so within one explicit step), one
+    // point per lane. A lane is written back only if its point stays
+    // elastic; ok[l] says which were. The others are untouched but for the
+    // yield-function cache (as after the scalar elastic-first update), and
+    // the caller runs the full update for them.
+    void
+    plane_stress_elastic_lanes(const Data &        d,
+                               const unsigned int  n,
+                               const double *const L00,
+                               const double *const L01,
+                               const double *const L10,
+                               const double *const L11,
+                               const double        dt,
+                               const double *const rho_ratio,
+                               MaterialPointState *const *const st,
+                               bool *const                      ok)
+    {
+      alignas(32) double a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+      alignas(32) double sxx[n_lanes], syy[n_lanes], szz[n_lanes], sxy[n_lanes];
+      alignas(32) double exx[n_lanes], eyy[n_lanes], ezz[n_lanes], exy[n_lanes];
+      alignas(32) double pn[n_lanes], lam[n_lanes], sy2[n_lanes];
+      const double inv_dt = 1. / dt;
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          // Padded lanes: a point at rest (no flow, identity), never written.
+          const bool               in = l < n;
+          const MaterialPointState &s = *st[in ? l : 0];
+          a[l]   = in ? L00[l] : 0.;
+          b[l]   = in ? L01[l] : 0.;
+          c[l]   = in ? L10[l] : 0.;
+          e[l]   = in ? L11[l] : 0.;
+          r[l]   = in ? rho_ratio[l] : 1.;
+          sxx[l] = s.S[0][0];
+          syy[l] = s.S[1][1];
+          szz[l] = s.S[2][2];
+          sxy[l] = s.S[0][1];
+          exx[l] = s.strain[0][0];
+          eyy[l] = s.strain[1][1];
+          ezz[l] = s.strain[2][2];
+          exy[l] = s.strain[0][1];
+          pn[l]  = s.p;
+          lam[l] = s.thickness_stretch;
+          ok[l]  = in && s.eps_p_rate == 0.;
+          sy2[l] = 0.;
+          if (ok[l])
+            {
+              // The yield check's sigma_y(eps_n, T_n): from the cache when
+              // it holds the pairs at eps_n and T*_n (a point that stayed
+              // elastic), else as the scalar path does (updating the cache).
+              double sy0;
+              if (!cached_initial_yield(d, s, sy0))
+                sy0 = YieldFunction(d, s.eps_p, s.temperature, inv_dt, true, st[l]->cache)
+                        .initial_yield();
+              sy2[l] = sy0 * sy0;
+            }
+        }
+      const auto load = [](const double *x) {
+        Lanes v;
+        __builtin_memcpy(&v, x, sizeof(v));
+        return v;
+      };
+      const auto lanes_abs = [](const Lanes x) { return x < 0. ? -x : x; };
+
+      const double G2dt = 2. * d.G * dt;
+      const Lanes  Lxx = load(a), Lxy = load(b), Lyx = load(c), Lyy = load(e);
+      const Lanes  rr = load(r), p_n = load(pn), lambda_n = load(lam);
+      const Lanes  Dxx = Lxx, Dyy = Lyy, Dxy = 0.5 * (Lxy + Lyx);
+
+      // Jaumann rotation (Hughes-Winget); for az = 0 it is the identity.
+      const Lanes az = 0.25 * dt * (Lyx - Lxy);
+      const Lanes a2 = az * az, inv = 1. / (1. + a2);
+      const Lanes qc = (1. - a2) * inv, qs = 2. * az * inv;
+      const Lanes cc = qc * qc, ss = qs * qs, cs = qc * qs;
+      Lanes       Sxx = load(sxx), Syy = load(syy), Szz = load(szz), Sxy = load(sxy);
+      Lanes       Exx = load(exx), Eyy = load(eyy), Ezz = load(ezz), Exy = load(exy);
+      {
+        const Lanes xx = cc * Sxx - 2. * cs * Sxy + ss * Syy;
+        const Lanes yy = ss * Sxx + 2. * cs * Sxy + cc * Syy;
+        const Lanes xy = cs * (Sxx - Syy) + (cc - ss) * Sxy;
+        Sxx = xx, Syy = yy, Sxy = xy;
+        const Lanes exx2 = cc * Exx - 2. * cs * Exy + ss * Eyy;
+        const Lanes eyy2 = ss * Exx + 2. * cs * Exy + cc * Eyy;
+        const Lanes exy2 = cs * (Exx - Eyy) + (cc - ss) * Exy;
+        Exx = exx2, Eyy = eyy2, Exy = exy2;
+      }
+      const Lanes inv_rho_ratio = 1. / rr;
+
+      // D_zz from sigma_zz = 0 (the predictor of update_point()).
+      const Lanes rr3_0  = rr / lambda_n;
+      const Lanes Din    = Dxx + Dyy;
+      const Lanes p0     = d.K * (rr3_0 - 1.);
+      const Lanes c2     = -0.5 * rr3_0 * dt * dt * d.K;
+      const Lanes inv_c1 = lambda_n * inv_dt / (d.G43 * lambda_n + d.K * rr);
+      const Lanes dz1    = -(Szz - p0 - G2dt * Din / 3.) * inv_c1;
+      const Lanes dz     = dz1 - c2 * dz1 * dz1 * inv_c1;
+      const auto  fast   = (lanes_abs(dz * dt) <= 1e-6) & (rr3_0 < 100.);
+
+      // exp(+-dz dt) by the series of exp_pair_small() (|dz dt| <= 1e-6).
+      const Lanes x = dz * dt, x2 = x * x;
+      const Lanes E = 1. + x2 * (0.5 + x2 * (1. / 24.));
+      const Lanes O = x * (1. + x2 * (1. / 6.));
+      const Lanes lambda_z = lambda_n * (E + O);
+      const Lanes rr3      = rr3_0 * (E - O);
+      const Lanes trD      = Din + dz;
+      const Lanes tr3      = (Dxx + Dyy + dz) * (1. / 3.);
+      const Lanes Nxx = Sxx + G2dt * (Dxx - tr3), Nyy = Syy + G2dt * (Dyy - tr3);
+      const Lanes Nzz = Szz + G2dt * (dz - tr3), Nxy = Sxy + G2dt * Dxy;
+      const Lanes p   = d.K * (rr3 - 1.);
+      const Lanes SS  = Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy;
+      const auto  stays = fast & ~(1.5 * SS > load(sy2)); // as the scalar check
+
+      // Energies per reference volume, J sigma_mid : D dt.
+      const Lanes J       = lambda_z * inv_rho_ratio;
+      const Lanes S_mid_D = 0.5 * ((Sxx * Dxx + Syy * Dyy + Szz * dz + 2. * Sxy * Dxy) +
+                                   (Nxx * Dxx + Nyy * Dyy + Nzz * dz + 2. * Nxy * Dxy));
+      const Lanes dw = J * (S_mid_D - 0.5 * (p_n + p) * trD) * dt;
+      Exx += Dxx * dt;
+      Eyy += Dyy * dt;
+      Ezz += dz * dt;
+      Exy += Dxy * dt;
+
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          ok[l] = ok[l] && stays[l] != 0;
+          if (!ok[l])
+            continue;
+          MaterialPointState &s = *st[l];
+          s.w_int += dw[l];
+          s.e_int += dw[l] * d.inv_rho0;
+          s.eps_p_rate               = 0.;
+          s.thickness_stretch        = lambda_z[l];
+          s.dzz_predictor_correction = 0.;
+          s.S[0][0]                  = Nxx[l];
+          s.S[1][1]                  = Nyy[l];
+          s.S[2][2]                  = Nzz[l];
+          s.S[0][1]                  = Nxy[l];
+          s.strain[0][0]             = Exx[l];
+          s.strain[1][1]             = Eyy[l];
+          s.strain[2][2]             = Ezz[l];
+          s.strain[0][1]             = Exy[l];
+          s.p                        = p[l];
+          if (d.damage != DamageModel::none)
+            {
+              Sym Sn, eps;
+              Sn  = load_sym(s.S);
+              eps = load_sym(s.strain);
+              update_damage<false>(d, Sn, p[l], eps, 0., 0., s);
+            }
+        }
+    }
   } // namespace
 
   // ------------------------------------------------------------ Material
@@ -1299,6 +1505,62 @@ namespace hybeam
           else
             update_point<StressState::three_dimensional, false>(*data, L, dt, rho_ratio, state);
           break;
+      }
+  }
+
+  void
+  Material::update_points(const unsigned int         n,
+                          const double *const        L00,
+                          const double *const        L01,
+                          const double *const        L10,
+                          const double *const        L11,
+                          const double               dt,
+                          const double *const        rho_ratio,
+                          MaterialPointState *const  states) const
+  {
+    if (!(dt > 0.))
+      return;
+    const Data &d       = *data;
+    const bool  lanes   = state_kind == StressState::plane_stress &&
+                       d.strength != StrengthModel::elastic && d.eos == EquationOfState::linear;
+    for (unsigned int q0 = 0; q0 < n; q0 += n_lanes)
+      {
+        const unsigned int m = std::min(n_lanes, n - q0);
+        bool               ok[n_lanes] = {false, false, false, false};
+        // Lanes only for two or more elastic-first updates (a point in
+        // continued flow, eps_p_rate > 0, takes the full update anyway).
+        unsigned int n_elastic = 0;
+        if (lanes)
+          for (unsigned int l = 0; l < m; ++l)
+            n_elastic += states[q0 + l].eps_p_rate == 0. ? 1 : 0;
+        if (lanes && n_elastic >= 2)
+          {
+            MaterialPointState *st[n_lanes];
+            for (unsigned int l = 0; l < n_lanes; ++l)
+              st[l] = &states[q0 + (l < m ? l : 0)];
+            plane_stress_elastic_lanes(d, m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt,
+                                       rho_ratio + q0, st, ok);
+          }
+        for (unsigned int l = 0; l < m; ++l)
+          {
+            const unsigned int q = q0 + l;
+            if (ok[l])
+              continue;
+            Assert(rho_ratio[q] > 0., dealii::ExcMessage("rho_ratio must be > 0"));
+            dealii::Tensor<2, 3> L;
+            L[0][0] = L00[q];
+            L[0][1] = L01[q];
+            L[1][0] = L10[q];
+            L[1][1] = L11[q];
+            if (lanes && n_elastic >= 2)
+              {
+                // The lanes did what the elastic-first update does: the
+                // full update (continued flow, or the point yields).
+                update_point<StressState::plane_stress, true>(d, L, dt, rho_ratio[q], states[q]);
+              }
+            else
+              update(L, dt, rho_ratio[q], states[q]);
+          }
       }
   }
 

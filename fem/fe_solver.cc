@@ -645,7 +645,7 @@ namespace hybeam
           {
             // (a) At all points at once (q innermost: SIMD lanes; the padded
             // lanes have F = I): F, the midpoint F_m = F - dt/2 Fdot, their
-            // determinants and inverses, L = Fdot F_m^-1.
+            // determinants, adj(F) = J F^-1, F_m^-1 and L = Fdot F_m^-1.
             for (unsigned int q = 0; q < QS; ++q)
               {
                 double F[dim][dim], Fm[dim][dim], Fmi[dim][dim], Fiq[dim][dim];
@@ -659,7 +659,7 @@ namespace hybeam
                 const double Jm = det<dim>(Fm);
                 Jq[q]           = J;
                 Jmq[q]          = Jm;
-                inverse<dim>(F, J, Fiq);
+                inverse<dim>(F, 1., Fiq); // adj(F) = J F^-1: no division
                 inverse<dim>(Fm, Jm, Fmi);
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
@@ -673,8 +673,28 @@ namespace hybeam
                     }
               }
 
-            // (b) Point by point: the material update, then w J3 sigma
-            // (bulk viscosity included) into the lanes.
+            // (b) The material update: in 2D all points of the cell in one
+            // call (its elastic-first updates run in SIMD lanes) when
+            // every point has J > 0; otherwise point by point below.
+            bool batched = false;
+            if constexpr (dim == 2)
+              if (update_state)
+                {
+                  bool valid = true;
+                  for (unsigned int q = 0; q < n_qp; ++q)
+                    valid = valid && Jq[q] > 0. && Jmq[q] > 0.;
+                  if (valid)
+                    {
+                      alignas(64) double rr[QS];
+                      for (unsigned int q = 0; q < n_qp; ++q)
+                        rr[q] = 1. / Jq[q];
+                      mat.update_points(n_qp, Lq[0][0], Lq[0][1], Lq[1][0], Lq[1][1], dt, rr,
+                                        cd.states.data());
+                      batched = true;
+                    }
+                }
+            // Then point by point: w J3 sigma (bulk viscosity included)
+            // into the lanes.
             for (unsigned int q = 0; q < n_qp; ++q)
               {
                 const double        w  = wq[q];
@@ -694,16 +714,16 @@ namespace hybeam
                       }
                     continue; // no force from this point
                   }
-                if (update_state)
+                if (update_state && !batched)
                   {
                     Tensor<2, 3> L;
                     for (unsigned int i = 0; i < dim; ++i)
                       for (unsigned int j = 0; j < dim; ++j)
                         L[i][j] = Lq[i][j][q];
                     mat.update(L, dt, 1. / J, st);
-                    if (params.erosion && st.damage >= params.erosion_damage)
-                      erode = true;
                   }
+                if (update_state && params.erosion && st.damage >= params.erosion_damage)
+                  erode = true;
                 const double J3 = J * st.thickness_stretch;
                 double       sigma[dim][dim];
                 for (unsigned int i = 0; i < dim; ++i)
@@ -722,7 +742,9 @@ namespace hybeam
                     for (unsigned int i = 0; i < dim; ++i)
                       sigma[i][i] -= qv;
                   }
-                const double J3w = J3 * w;
+                // w J3 sigma F^-T = (w lambda_z sigma) adj(F)^T: pass (c)
+                // has adj(F).
+                const double J3w = st.thickness_stretch * w;
                 for (unsigned int i = 0; i < dim; ++i)
                   for (unsigned int j = 0; j < dim; ++j)
                     Sw[i][j][q] = J3w * sigma[i][j];
@@ -730,8 +752,8 @@ namespace hybeam
                 cell_plastic += st.w_p * w;
               }
 
-            // (c) First Piola stress times the weight, P w = (w J3 sigma)
-            // F^-T, at all points at once.
+            // (c) First Piola stress times the weight, P w = w J3 sigma F^-T
+            // = (w lambda_z sigma) adj(F)^T, at all points at once.
             for (unsigned int q = 0; q < QS; ++q)
               for (unsigned int i = 0; i < dim; ++i)
                 for (unsigned int j = 0; j < dim; ++j)

@@ -9,9 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 using namespace hybeam;
 
@@ -649,4 +651,109 @@ TEST(Material, ElasticRangeOfAPlasticModelIsTheElasticUpdate)
       EXPECT_GT(max_seq, 1e6) << to_string(s); // the loading did something
       EXPECT_LT(max_seq, 1e8) << to_string(s); // and stayed elastic
     }
+}
+
+// update_points() (several points in one call; in plane stress with a
+// plastic model and the linear EOS, the elastic-first updates run in SIMD
+// lanes) against update() at each point, for 1 to 9 points (full and
+// padded lane groups) loaded so that some stay elastic, some yield, unload
+// and reload: every state field within 1e-12 of its scale after each step
+// (the lanes do the operations of the scalar update, but the compiler may
+// fuse them differently). Also the stress states and models without
+// lanes. Reference: Material::update(), point by point.
+TEST(Material, UpdatePointsIsUpdateAtEachPoint)
+{
+  struct Case
+  {
+    std::string body;
+    StressState s;
+  };
+  const std::vector<Case> cases = {
+    {"set preset = weldox460e", StressState::plane_stress},
+    {"set preset = weldox460e\nset damage model = none", StressState::plane_stress},
+    {"set strength model = linear hardening\nsubsection hardening\n set yield stress A = 300e6\n"
+     " set hardening modulus B = 1e9\nend",
+     StressState::plane_stress},
+    {"set preset = weldox460e", StressState::plane_strain},
+    {"set preset = weldox460e\nset strength model = elastic", StressState::plane_stress}};
+  for (const Case &c : cases)
+    for (unsigned int n = 1; n <= 9; ++n)
+      {
+        const Material m = make_material(c.body, c.s);
+        std::mt19937   rng(7 + n);
+        std::uniform_real_distribution<double> u(-1., 1.);
+        std::vector<MaterialPointState>        a(n, m.initial_state()), b(n, m.initial_state());
+        std::vector<std::array<double, 4>>     M(n);
+        std::vector<double>                    phase(n), amp(n), rr(n, 1.), sw(n, 0.), se(n, 0.),
+          ss(n, 0.);
+        for (unsigned int q = 0; q < n; ++q)
+          {
+            for (double &x : M[q])
+              x = u(rng);
+            phase[q] = 3. * u(rng);
+            amp[q]   = 2e3 * (0.1 + (q + 1) % 4) / 3.; // 67 to 2100 1/s
+          }
+        unsigned int n_elastic = 0, n_plastic = 0;
+        for (unsigned int step = 0; step < 400; ++step)
+          {
+            const double        dt = 1e-7 * (1. + 0.3 * u(rng));
+            std::vector<double> L[4];
+            for (auto &l : L)
+              l.resize(n);
+            for (unsigned int q = 0; q < n; ++q)
+              {
+                const double f = amp[q] * std::sin(2. * M_PI * step / 150. + phase[q]);
+                for (unsigned int k = 0; k < 4; ++k)
+                  L[k][q] = f * M[q][k] + 50. * u(rng);
+                rr[q] *= std::exp(-(L[0][q] + L[3][q]) * dt);
+              }
+            m.update_points(n, L[0].data(), L[1].data(), L[2].data(), L[3].data(), dt, rr.data(),
+                            a.data());
+            for (unsigned int q = 0; q < n; ++q)
+              {
+                dealii::Tensor<2, 3> Lq;
+                Lq[0][0] = L[0][q];
+                Lq[0][1] = L[1][q];
+                Lq[1][0] = L[2][q];
+                Lq[1][1] = L[3][q];
+                m.update(Lq, dt, rr[q], b[q]);
+                const MaterialPointState &x = a[q], &y = b[q];
+                const std::string where = c.body.substr(0, 40) + " " + to_string(c.s) + ", n = " +
+                                          std::to_string(n) + ", point " + std::to_string(q) +
+                                          ", step " + std::to_string(step);
+                // Scales: the largest so far (round-off accumulates over
+                // the history, and a tensor can pass through 0).
+                se[q] = std::max(se[q], 1e-6 + y.strain.norm());
+                ss[q]           = std::max(ss[q], 1. + y.S.norm() + std::abs(y.p));
+                const double sc = ss[q];
+                for (unsigned int i = 0; i < 3; ++i)
+                  for (unsigned int j = 0; j < 3; ++j)
+                    {
+                      ASSERT_NEAR(x.S[i][j], y.S[i][j], 1e-12 * sc) << where;
+                      ASSERT_NEAR(x.strain[i][j], y.strain[i][j], 1e-12 * se[q]) << where;
+                    }
+                ASSERT_NEAR(x.p, y.p, 1e-12 * sc) << where;
+                ASSERT_NEAR(x.eps_p, y.eps_p, 1e-12 * (se[q] + y.eps_p)) << where;
+                ASSERT_NEAR(x.eps_p_rate, y.eps_p_rate, 1e-12 * (se[q] + y.eps_p) / dt) << where;
+                ASSERT_NEAR(x.temperature, y.temperature, 1e-12 * y.temperature) << where;
+                ASSERT_NEAR(x.damage, y.damage, 1e-12) << where;
+                // Work densities: on the scale of stress times strain (the
+                // stored energy; w_int itself can be near 0 after unloading).
+                sw[q] = std::max(sw[q], 1. + std::abs(y.w_int) + std::abs(y.w_p) +
+                                          sc * y.strain.norm());
+                ASSERT_NEAR(x.w_int, y.w_int, 1e-12 * sw[q]) << where;
+                ASSERT_NEAR(x.w_p, y.w_p, 1e-12 * sw[q]) << where;
+                ASSERT_NEAR(x.e_int, y.e_int, 1e-12 * sw[q] / m.density()) << where;
+                ASSERT_NEAR(x.thickness_stretch, y.thickness_stretch, 1e-14) << where;
+                if (y.eps_p_rate > 0.)
+                  ++n_plastic;
+                else
+                  ++n_elastic;
+              }
+          }
+        // Both paths were taken (loading, yielding, unloading, reloading).
+        EXPECT_GT(n_elastic, 40u) << c.body << " n = " << n;
+        if (c.body.find("elastic") == std::string::npos)
+          EXPECT_GT(n_plastic, 40u) << c.body << " n = " << n;
+      }
 }

@@ -150,6 +150,25 @@ namespace hybeam
            const double                rho_ratio,
            MaterialPointState &        state) const;
 
+    /**
+     * update() at @p n points of a 2D stress state at once: point q has the
+     * in-plane velocity gradient (L00[q], L01[q]; L10[q], L11[q]) and
+     * rho_ratio[q], and its state is states[q]. The same results as n calls
+     * of update() (to round-off: the same operations, in another order of
+     * the compiler's choosing); in plane stress with a plastic model and
+     * the linear EOS, the elastic-first updates run four points at a time in
+     * SIMD lanes (docs/theory_material.md §9).
+     */
+    void
+    update_points(const unsigned int        n,
+                  const double *const       L00,
+                  const double *const       L01,
+                  const double *const       L10,
+                  const double *const       L11,
+                  const double              dt,
+                  const double *const       rho_ratio,
+                  MaterialPointState *const states) const;
+
     double density() const;          ///< rho0 [kg/m^3]
     double youngs_modulus() const;   ///< [Pa]
     double poisson_ratio() const;    ///< [-]
