@@ -1509,19 +1509,41 @@ namespace hybeam
   }
 
   void
-  Material::update_points(const unsigned int         n,
-                          const double *const        L00,
-                          const double *const        L01,
-                          const double *const        L10,
-                          const double *const        L11,
-                          const double               dt,
-                          const double *const        rho_ratio,
-                          MaterialPointState *const  states) const
+  Material::update_points(const unsigned int        n,
+                          const double *const       L00,
+                          const double *const       L01,
+                          const double *const       L10,
+                          const double *const       L11,
+                          const double              dt,
+                          const double *const       rho_ratio,
+                          MaterialPointState *const states) const
+  {
+    constexpr unsigned int chunk = 64;
+    MaterialPointState *   st[chunk];
+    for (unsigned int q0 = 0; q0 < n; q0 += chunk)
+      {
+        const unsigned int m = std::min(chunk, n - q0);
+        for (unsigned int l = 0; l < m; ++l)
+          st[l] = &states[q0 + l];
+        update_points(m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt, rho_ratio + q0, st);
+      }
+  }
+
+  void
+  Material::update_points(const unsigned int                   n,
+                          const double *const                  L00,
+                          const double *const                  L01,
+                          const double *const                  L10,
+                          const double *const                  L11,
+                          const double                         dt,
+                          const double *const                  rho_ratio,
+                          MaterialPointState *const *const     states,
+                          const PointErrorHandler *const       on_error) const
   {
     if (!(dt > 0.))
       return;
-    const Data &d       = *data;
-    const bool  lanes   = state_kind == StressState::plane_stress &&
+    const Data &d     = *data;
+    const bool  lanes = state_kind == StressState::plane_stress &&
                        d.strength != StrengthModel::elastic && d.eos == EquationOfState::linear;
     for (unsigned int q0 = 0; q0 < n; q0 += n_lanes)
       {
@@ -1532,12 +1554,13 @@ namespace hybeam
         unsigned int n_elastic = 0;
         if (lanes)
           for (unsigned int l = 0; l < m; ++l)
-            n_elastic += states[q0 + l].eps_p_rate == 0. ? 1 : 0;
-        if (lanes && n_elastic >= 2)
+            n_elastic += states[q0 + l]->eps_p_rate == 0. ? 1 : 0;
+        const bool in_lanes = lanes && n_elastic >= 2;
+        if (in_lanes)
           {
             MaterialPointState *st[n_lanes];
             for (unsigned int l = 0; l < n_lanes; ++l)
-              st[l] = &states[q0 + (l < m ? l : 0)];
+              st[l] = states[q0 + (l < m ? l : 0)];
             plane_stress_elastic_lanes(d, m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt,
                                        rho_ratio + q0, st, ok);
           }
@@ -1552,14 +1575,23 @@ namespace hybeam
             L[0][1] = L01[q];
             L[1][0] = L10[q];
             L[1][1] = L11[q];
-            if (lanes && n_elastic >= 2)
+            try
               {
-                // The lanes did what the elastic-first update does: the
-                // full update (continued flow, or the point yields).
-                update_point<StressState::plane_stress, true>(d, L, dt, rho_ratio[q], states[q]);
+                if (in_lanes)
+                  {
+                    // The lanes did what the elastic-first update does: the
+                    // full update (continued flow, or the point yields).
+                    update_point<StressState::plane_stress, true>(d, L, dt, rho_ratio[q], *states[q]);
+                  }
+                else
+                  update(L, dt, rho_ratio[q], *states[q]);
               }
-            else
-              update(L, dt, rho_ratio[q], states[q]);
+            catch (const std::exception &e)
+              {
+                if (!on_error)
+                  throw;
+                (*on_error)(q, e);
+              }
           }
       }
   }

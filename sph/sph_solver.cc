@@ -1064,6 +1064,13 @@ namespace hybeam
         vol[i] = ks * m[i] / rho[i];
     }, cheap_per_thread);
 
+    const auto material_fault = [&](const std::size_t kb, const std::size_t i,
+                                    const std::exception &ex) {
+      if (block_fault[kb].empty())
+        block_fault[kb] = internal::concat("sph: material update failed at particle ", i, " at ",
+                                           point_text(x[i]), ": ", ex.what());
+    };
+
     // (2) Per particle: gradient weights w_e of its pairs, velocity
     // gradient, continuity, material update over dt (free particles, and
     // wall particles when they carry stress), stress term of the pair
@@ -1071,6 +1078,12 @@ namespace hybeam
     // Kernel sums use the kernel mass ks m (mass per unit breadth in 2D),
     // so that V = ks m / rho is an area in 2D and sum V W = 1.
     team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      // The block's material updates are done together after the first
+      // pass (Material::update_points: elastic-first updates in SIMD lanes).
+      alignas(64) double  bL[4][block_size], brr[block_size];
+      MaterialPointState *bst[block_size];
+      std::uint32_t       bidx[block_size];
+      unsigned int        nu = 0;
       for (std::size_t i = b; i < e; ++i)
         {
           if (reference_dirty(i))
@@ -1205,24 +1218,48 @@ namespace hybeam
                                                        " kg/m^3 at t = ", current_time, " s.");
                   rho_next[i] = rho[i];
                 }
-              Tensor<2, 3> L3;
-              for (unsigned int a = 0; a < dim; ++a)
-                for (unsigned int c2 = 0; c2 < dim; ++c2)
-                  L3[a][c2] = L[a][c2];
-              try
+              if constexpr (dim == 2)
                 {
-                  material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
+                  bL[0][nu] = L[0][0];
+                  bL[1][nu] = L[0][1];
+                  bL[2][nu] = L[1][0];
+                  bL[3][nu] = L[1][1];
+                  brr[nu]   = rho_next[i] * inv_rho0;
+                  bst[nu]   = &states[i];
+                  bidx[nu]  = static_cast<std::uint32_t>(i);
+                  ++nu;
                 }
-              catch (const std::exception &ex)
+              else
                 {
-                  if (block_fault[kb].empty())
-                    block_fault[kb] = internal::concat("sph: material update failed at particle ", i,
-                                                       " at ", point_text(xi), ": ", ex.what());
+                  Tensor<2, 3> L3;
+                  for (unsigned int a = 0; a < dim; ++a)
+                    for (unsigned int c2 = 0; c2 < dim; ++c2)
+                      L3[a][c2] = L[a][c2];
+                  try
+                    {
+                      material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
+                    }
+                  catch (const std::exception &ex)
+                    {
+                      material_fault(kb, i, ex);
+                    }
                 }
             }
           else
             rho_next[i] = rho[i];
+        }
 
+      if constexpr (dim == 2)
+        {
+          const Material::PointErrorHandler on_error = [&](unsigned int q, const std::exception &ex) {
+            material_fault(kb, bidx[q], ex);
+          };
+          material.update_points(nu, bL[0], bL[1], bL[2], bL[3], dt, brr, bst, &on_error);
+        }
+
+      for (std::size_t i = b; i < e; ++i)
+        {
+          const Kind                ki     = kind(i);
           const MaterialPointState &st     = states[i];
           const double              lambda = pstress ? st.thickness_stretch : 1.;
           Tensor<2, dim>            sh;

@@ -754,6 +754,8 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
         // Both paths were taken (loading, yielding, unloading, reloading).
         EXPECT_GT(n_elastic, 40u) << c.body << " n = " << n;
         if (c.body.find("elastic") == std::string::npos)
-          EXPECT_GT(n_plastic, 40u) << c.body << " n = " << n;
+          {
+            EXPECT_GT(n_plastic, 40u) << c.body << " n = " << n;
+          }
       }
 }

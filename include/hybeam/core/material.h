@@ -7,6 +7,8 @@
 #include <hybeam/core/stress_state.h>
 
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -168,6 +170,24 @@ namespace hybeam
                   const double              dt,
                   const double *const       rho_ratio,
                   MaterialPointState *const states) const;
+
+    /// What update_points() calls for a point whose update threw (point
+    /// index, the exception); the other points are still updated.
+    using PointErrorHandler = std::function<void(unsigned int, const std::exception &)>;
+
+    /// update_points() on states[q] (pointers: any subset of an array).
+    /// Without @p on_error an exception from a point is passed on (the
+    /// points after it in the call are then not updated).
+    void
+    update_points(const unsigned int                 n,
+                  const double *const                L00,
+                  const double *const                L01,
+                  const double *const                L10,
+                  const double *const                L11,
+                  const double                       dt,
+                  const double *const                rho_ratio,
+                  MaterialPointState *const *const   states,
+                  const PointErrorHandler *const     on_error = nullptr) const;
 
     double density() const;          ///< rho0 [kg/m^3]
     double youngs_modulus() const;   ///< [Pa]
