@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -758,4 +759,53 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
             EXPECT_GT(n_plastic, 40u) << c.body << " n = " << n;
           }
       }
+}
+
+// update_points() with an error handler: a point whose update throws (a NaN
+// velocity gradient: the plane-stress D_zz iteration cannot converge) is
+// reported by its index, and the other points of the call are still
+// updated as update() updates them; without a handler the exception is
+// passed on. Reference: Material::update() at each point.
+TEST(Material, UpdatePointsReportsAFailingPointAndUpdatesTheOthers)
+{
+  const Material     m = make_material("set preset = weldox460e", StressState::plane_stress);
+  const unsigned int n = 6;
+  double             L[4][n], rr[n];
+  for (unsigned int q = 0; q < n; ++q)
+    {
+      L[0][q] = 100. * (q + 1);
+      L[1][q] = 30.;
+      L[2][q] = -20.;
+      L[3][q] = -40. * q;
+      rr[q]   = 1. - 1e-6 * q;
+    }
+  L[0][2] = std::numeric_limits<double>::quiet_NaN();
+  std::vector<MaterialPointState> a(n, m.initial_state()), b(n, m.initial_state());
+  std::vector<MaterialPointState *> pa(n);
+  for (unsigned int q = 0; q < n; ++q)
+    pa[q] = &a[q];
+  std::vector<unsigned int>           failed;
+  const Material::PointErrorHandler on_error = [&](unsigned int q, const std::exception &) {
+    failed.push_back(q);
+  };
+  m.update_points(n, L[0], L[1], L[2], L[3], 1e-7, rr, pa.data(), &on_error);
+  ASSERT_EQ(failed, std::vector<unsigned int>{2});
+  for (unsigned int q = 0; q < n; ++q)
+    {
+      if (q == 2)
+        continue;
+      dealii::Tensor<2, 3> Lq;
+      Lq[0][0] = L[0][q];
+      Lq[0][1] = L[1][q];
+      Lq[1][0] = L[2][q];
+      Lq[1][1] = L[3][q];
+      m.update(Lq, 1e-7, rr[q], b[q]);
+      EXPECT_GT(b[q].S.norm(), 0.) << q;
+      for (unsigned int i = 0; i < 3; ++i)
+        for (unsigned int j = 0; j < 3; ++j)
+          EXPECT_NEAR(a[q].S[i][j], b[q].S[i][j], 1e-12 * b[q].S.norm()) << q;
+      EXPECT_NEAR(a[q].p, b[q].p, 1e-12 * (1. + std::abs(b[q].p))) << q;
+    }
+  std::vector<MaterialPointState> c(n, m.initial_state());
+  EXPECT_ANY_THROW(m.update_points(n, L[0], L[1], L[2], L[3], 1e-7, rr, c.data()));
 }
