@@ -38,12 +38,6 @@ namespace hybeam
       return s;
     }
 
-    inline Sym
-    load_sym(const dealii::SymmetricTensor<2, 3> &t)
-    {
-      return load(t);
-    }
-
     inline void
     store(const Sym &s, dealii::SymmetricTensor<2, 3> &t)
     {
@@ -575,6 +569,46 @@ namespace hybeam
       double       theta0 = 1.; ///< 1 - T*_n^m
       MaterialPointState::Cache &cache; ///< the point's own pairs, updated in place
     };
+
+    // YieldFunction(d, eps_p, T, ..., cache).initial_yield() without the
+    // pow/exp/log and the two divisions of its start(), when the cache
+    // already holds the pairs at eps_p and T*: start() would then take
+    // them as they are (the series at u = 0 is exactly 1) and write the
+    // same values back. False when it does not (the caller then builds the
+    // YieldFunction).
+    inline bool
+    cached_initial_yield(const Data &d, const MaterialPointState &s, double &sy0)
+    {
+      double pw0 = 0.;
+      if (d.linear_static)
+        pw0 = s.eps_p;
+      else if (s.eps_p > 0.)
+        {
+          if (s.cache.eps != s.eps_p)
+            return false;
+          pw0 = s.cache.eps_pow_n;
+        }
+      double theta0 = 1.;
+      if (d.thermal_soften)
+        {
+          const double Ts0 = (s.temperature - d.T_ref) * d.inv_dT_melt;
+          if (Ts0 >= 1.)
+            theta0 = 0.;
+          else if (Ts0 > 0.)
+            {
+              double tm0 = Ts0;
+              if (d.m != 1.)
+                {
+                  if (s.cache.Ts != Ts0)
+                    return false;
+                  tm0 = s.cache.Ts_pow_m;
+                }
+              theta0 = 1. - tm0;
+            }
+        }
+      sy0 = (d.A + d.B * pw0) * theta0;
+      return true;
+    }
 
     struct ReturnResult
     {
@@ -1250,46 +1284,6 @@ namespace hybeam
     typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
     constexpr unsigned int n_lanes = 4;
 
-    // YieldFunction(d, eps_p, T, ..., cache).initial_yield() without the
-    // pow/exp/log and the two divisions of its start(), when the cache
-    // already holds the pairs at eps_p and T*: start() would then take
-    // them as they are (the series at u = 0 is exactly 1) and write the
-    // same values back. False when it does not (the caller then builds the
-    // YieldFunction).
-    inline bool
-    cached_initial_yield(const Data &d, const MaterialPointState &s, double &sy0)
-    {
-      double pw0 = 0.;
-      if (d.linear_static)
-        pw0 = s.eps_p;
-      else if (s.eps_p > 0.)
-        {
-          if (s.cache.eps != s.eps_p)
-            return false;
-          pw0 = s.cache.eps_pow_n;
-        }
-      double theta0 = 1.;
-      if (d.thermal_soften)
-        {
-          const double Ts0 = (s.temperature - d.T_ref) * d.inv_dT_melt;
-          if (Ts0 >= 1.)
-            theta0 = 0.;
-          else if (Ts0 > 0.)
-            {
-              double tm0 = Ts0;
-              if (d.m != 1.)
-                {
-                  if (s.cache.Ts != Ts0)
-                    return false;
-                  tm0 = s.cache.Ts_pow_m;
-                }
-              theta0 = 1. - tm0;
-            }
-        }
-      sy0 = (d.A + d.B * pw0) * theta0;
-      return true;
-    }
-
     // The plane-stress elastic-first update (linear EOS) of up to four points
     // at once: the operations of update_point<plane_stress, true, true>() on
     // the path it takes when the D_zz predictor needs no residual check
@@ -1319,7 +1313,7 @@ namespace hybeam
         {
           // Padded lanes: a point at rest (no flow, identity), never written.
           const bool               in = l < n;
-          const MaterialPointState &s = *st[in ? l : 0];
+          const MaterialPointState &s = *st[l]; // padded lanes: the caller repeats a point
           a[l]   = in ? L00[l] : 0.;
           b[l]   = in ? L01[l] : 0.;
           c[l]   = in ? L10[l] : 0.;
@@ -1349,7 +1343,7 @@ namespace hybeam
               sy2[l] = sy0 * sy0;
             }
         }
-      const auto load = [](const double *x) {
+      const auto lanes = [](const double *x) {
         Lanes v;
         __builtin_memcpy(&v, x, sizeof(v));
         return v;
@@ -1357,8 +1351,8 @@ namespace hybeam
       const auto lanes_abs = [](const Lanes x) { return x < 0. ? -x : x; };
 
       const double G2dt = 2. * d.G * dt;
-      const Lanes  Lxx = load(a), Lxy = load(b), Lyx = load(c), Lyy = load(e);
-      const Lanes  rr = load(r), p_n = load(pn), lambda_n = load(lam);
+      const Lanes  Lxx = lanes(a), Lxy = lanes(b), Lyx = lanes(c), Lyy = lanes(e);
+      const Lanes  rr = lanes(r), p_n = lanes(pn), lambda_n = lanes(lam);
       const Lanes  Dxx = Lxx, Dyy = Lyy, Dxy = 0.5 * (Lxy + Lyx);
 
       // Jaumann rotation (Hughes-Winget); for az = 0 it is the identity.
@@ -1366,8 +1360,8 @@ namespace hybeam
       const Lanes a2 = az * az, inv = 1. / (1. + a2);
       const Lanes qc = (1. - a2) * inv, qs = 2. * az * inv;
       const Lanes cc = qc * qc, ss = qs * qs, cs = qc * qs;
-      Lanes       Sxx = load(sxx), Syy = load(syy), Szz = load(szz), Sxy = load(sxy);
-      Lanes       Exx = load(exx), Eyy = load(eyy), Ezz = load(ezz), Exy = load(exy);
+      Lanes       Sxx = lanes(sxx), Syy = lanes(syy), Szz = lanes(szz), Sxy = lanes(sxy);
+      Lanes       Exx = lanes(exx), Eyy = lanes(eyy), Ezz = lanes(ezz), Exy = lanes(exy);
       {
         const Lanes xx = cc * Sxx - 2. * cs * Sxy + ss * Syy;
         const Lanes yy = ss * Sxx + 2. * cs * Sxy + cc * Syy;
@@ -1402,7 +1396,7 @@ namespace hybeam
       const Lanes Nzz = Szz + G2dt * (dz - tr3), Nxy = Sxy + G2dt * Dxy;
       const Lanes p   = d.K * (rr3 - 1.);
       const Lanes SS  = Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy;
-      const auto  stays = fast & ~(1.5 * SS > load(sy2)); // as the scalar check
+      const auto  stays = fast & ~(1.5 * SS > lanes(sy2)); // as the scalar check
 
       // Energies per reference volume, J sigma_mid : D dt.
       const Lanes J       = lambda_z * inv_rho_ratio;
@@ -1436,9 +1430,7 @@ namespace hybeam
           s.p                        = p[l];
           if (d.damage != DamageModel::none)
             {
-              Sym Sn, eps;
-              Sn  = load_sym(s.S);
-              eps = load_sym(s.strain);
+              const Sym Sn = load(s.S), eps = load(s.strain);
               update_damage<false>(d, Sn, p[l], eps, 0., 0., s);
             }
         }
