@@ -85,37 +85,97 @@ namespace
     t += dt;
   }
 
+  // The stretched strip after its 300 warm-up steps, with its clock.
+  struct Strip
+  {
+    Setup                   setup;
+    std::unique_ptr<Solver> s;
+    double                  t    = 0.;
+    double                  wall = 0.; ///< seconds spent in timed steps
+
+    Strip(const std::string &neighbours, const unsigned int threads, const std::string &strength)
+      : setup(neighbours, threads, strength)
+    {
+      s = std::make_unique<Solver>(setup.sph, setup.geometry, setup.material);
+      s->setup();
+      s->set_initial_velocity([](const dealii::Point<3> &X) {
+        dealii::Tensor<1, 3> u;
+        u[0] = 2000. * X[0];
+        u[1] = -1000. * (X[1] - 0.005);
+        return u;
+      });
+      s->compute_forces(0., nullptr);
+      for (int k = 0; k < 300; ++k)
+        step(*s, t);
+    }
+
+    void
+    timed_steps(const int n)
+    {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < n; ++k)
+        step(*s, t);
+      wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  };
+
   void
   run_benchmark(benchmark::State &state, const std::string &neighbours, const std::string &strength)
   {
-    Setup  setup(neighbours, static_cast<unsigned int>(state.range(0)), strength);
-    Solver s(setup.sph, setup.geometry, setup.material);
-    s.setup();
-    s.set_initial_velocity([](const dealii::Point<3> &X) {
-      dealii::Tensor<1, 3> u;
-      u[0] = 2000. * X[0];
-      u[1] = -1000. * (X[1] - 0.005);
-      return u;
-    });
-    double t = 0.;
-    s.compute_forces(0., nullptr);
-    for (int k = 0; k < 300; ++k)
-      step(s, t);
+    Strip       strip(neighbours, static_cast<unsigned int>(state.range(0)), strength);
     std::size_t n_steps = 0;
-    double      wall    = 0.;
     for (auto _ : state)
       {
-        const auto t0 = std::chrono::steady_clock::now();
-        step(s, t);
-        wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        strip.timed_steps(1);
         ++n_steps;
       }
+    const Solver &s = *strip.s;
     if (!s.fault().empty())
       state.SkipWithError(s.fault().c_str());
     const double n                         = double(s.n_particles());
     state.counters["particles"]            = n;
-    state.counters["ns_per_particle_step"] = wall / (n * double(n_steps)) * 1e9;
+    state.counters["ns_per_particle_step"] = strip.wall / (n * double(n_steps)) * 1e9;
     state.counters["max_eps_p"] = s.max_plastic_strain();
+  }
+
+  // The two-thread speed-up measured against its own baseline in the same
+  // minutes: two solvers of the same strip (1 and 2 threads) step in
+  // alternating chunks of 10 steps, each chunk timed, so that a change of
+  // the VM's speed (up to 1.3x from minute to minute here) falls on both
+  // alike. Separate runs of /1/ and /2/ minutes apart do not show the
+  // speed-up reliably. Counters: ns per particle-step on each, their ratio.
+  void
+  run_speed_up(benchmark::State &state, const std::string &neighbours)
+  {
+    Strip       one(neighbours, 1, "johnson-cook"), two(neighbours, 2, "johnson-cook");
+    std::size_t n_steps = 0;
+    for (auto _ : state)
+      {
+        // alternate which goes first, so neither always follows the other
+        Strip &first = (n_steps % 20 == 0) ? one : two, &second = (n_steps % 20 == 0) ? two : one;
+        first.timed_steps(10);
+        second.timed_steps(10);
+        n_steps += 10;
+      }
+    if (!one.s->fault().empty() || !two.s->fault().empty())
+      state.SkipWithError("a solver reported a fault");
+    const double n = double(one.s->n_particles()) * double(n_steps);
+    state.counters["ns_per_particle_step_1t"] = one.wall / n * 1e9;
+    state.counters["ns_per_particle_step_2t"] = two.wall / n * 1e9;
+    state.counters["speed_up"]                = one.wall / two.wall;
+    // the same steps on both: the states agree (thread-count independence)
+    state.counters["max_eps_p_1t"] = one.s->max_plastic_strain();
+    state.counters["max_eps_p_2t"] = two.s->max_plastic_strain();
+  }
+  void
+  BM_PseudoSpringJCSpeedUp(benchmark::State &state)
+  {
+    run_speed_up(state, "pseudo-spring");
+  }
+  void
+  BM_FullSupportJCSpeedUp(benchmark::State &state)
+  {
+    run_speed_up(state, "full support");
   }
 
   // The SPH-only notched-beam case (cases/sph_notched_beam): Weldox 460E,
@@ -230,6 +290,9 @@ namespace
 // one thread.
 BENCHMARK(BM_NotchedBeamCase)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1500);
 BENCHMARK(BM_PseudoSpringJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
+// 30 rounds of 10 + 10 steps (300 steps on each solver, as BM_PseudoSpringJC)
+BENCHMARK(BM_PseudoSpringJCSpeedUp)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);
+BENCHMARK(BM_FullSupportJCSpeedUp)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(15);
 BENCHMARK(BM_PseudoSpringElastic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(500);
 BENCHMARK(BM_FullSupportJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(150);
 
