@@ -140,22 +140,24 @@ namespace
 
   // The two-thread speed-up measured against its own baseline in the same
   // minutes: two solvers of the same strip (1 and 2 threads) step in
-  // alternating chunks of 10 steps, each chunk timed, so that a change of
+  // alternating chunks of range(0) steps, each chunk timed, so that a change of
   // the VM's speed (up to 1.3x from minute to minute here) falls on both
   // alike. Separate runs of /1/ and /2/ minutes apart do not show the
   // speed-up reliably. Counters: ns per particle-step on each, their ratio.
   void
   run_speed_up(benchmark::State &state, const std::string &neighbours)
   {
+    const int   chunk = static_cast<int>(state.range(0));
     Strip       one(neighbours, 1, "johnson-cook"), two(neighbours, 2, "johnson-cook");
-    std::size_t n_steps = 0;
+    std::size_t n_steps = 0, round = 0;
     for (auto _ : state)
       {
         // alternate which goes first, so neither always follows the other
-        Strip &first = (n_steps % 20 == 0) ? one : two, &second = (n_steps % 20 == 0) ? two : one;
-        first.timed_steps(10);
-        second.timed_steps(10);
-        n_steps += 10;
+        Strip &first = (round % 2 == 0) ? one : two, &second = (round % 2 == 0) ? two : one;
+        first.timed_steps(chunk);
+        second.timed_steps(chunk);
+        n_steps += chunk;
+        ++round;
       }
     if (!one.s->fault().empty() || !two.s->fault().empty())
       state.SkipWithError("a solver reported a fault");
@@ -291,8 +293,11 @@ namespace
 BENCHMARK(BM_NotchedBeamCase)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1500);
 BENCHMARK(BM_PseudoSpringJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
 // 30 rounds of 10 + 10 steps (300 steps on each solver, as BM_PseudoSpringJC)
-BENCHMARK(BM_PseudoSpringJCSpeedUp)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);
-BENCHMARK(BM_FullSupportJCSpeedUp)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(15);
+// Chunks of 10 steps: alternating every step instead (Arg(1)) gave 1.50-1.61
+// where 10 gave 1.67-2.02 in the same minutes, as each switch then costs the
+// waking of the pool's sleeping worker and a refill of the caches.
+BENCHMARK(BM_PseudoSpringJCSpeedUp)->Arg(10)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);
+BENCHMARK(BM_FullSupportJCSpeedUp)->Arg(10)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(15);
 BENCHMARK(BM_PseudoSpringElastic)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(500);
 BENCHMARK(BM_FullSupportJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(150);
 
