@@ -141,7 +141,7 @@ namespace
   // The two-thread speed-up measured against its own baseline in the same
   // minutes: two solvers of the same strip (1 and 2 threads) step in
   // alternating chunks of range(0) steps, each chunk timed, so that a change of
-  // the VM's speed (up to 1.3x from minute to minute here) falls on both
+  // the VM's speed (up to 1.75x within an hour here) falls on both
   // alike. Separate runs of /1/ and /2/ minutes apart do not show the
   // speed-up reliably. Counters: ns per particle-step on each, their ratio.
   void
@@ -161,11 +161,13 @@ namespace
       }
     if (!one.s->fault().empty() || !two.s->fault().empty())
       state.SkipWithError("a solver reported a fault");
+    // the same steps on both: the states must agree (thread-count independence)
+    if (one.s->max_plastic_strain() != two.s->max_plastic_strain())
+      state.SkipWithError("the 1- and 2-thread strips differ");
     const double n = double(one.s->n_particles()) * double(n_steps);
     state.counters["ns_per_particle_step_1t"] = one.wall / n * 1e9;
     state.counters["ns_per_particle_step_2t"] = two.wall / n * 1e9;
     state.counters["speed_up"]                = one.wall / two.wall;
-    // the same steps on both: the states agree (thread-count independence)
     state.counters["max_eps_p_1t"] = one.s->max_plastic_strain();
     state.counters["max_eps_p_2t"] = two.s->max_plastic_strain();
   }
