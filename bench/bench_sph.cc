@@ -294,8 +294,8 @@ namespace
 // one thread.
 BENCHMARK(BM_NotchedBeamCase)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1500);
 BENCHMARK(BM_PseudoSpringJC)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(300);
-// 30 rounds of 10 + 10 steps (300 steps on each solver, as BM_PseudoSpringJC)
-// Chunks of 10 steps: alternating every step instead (Arg(1)) gave 1.50-1.61
+// Chunks of 10 steps, 30 rounds (300 steps on each solver, as
+// BM_PseudoSpringJC): alternating every step instead (Arg(1)) gave 1.50-1.61
 // where 10 gave 1.67-2.02 in the same minutes, as each switch then costs the
 // waking of the pool's sleeping worker and a refill of the caches.
 BENCHMARK(BM_PseudoSpringJCSpeedUp)->Arg(10)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(30);

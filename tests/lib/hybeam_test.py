@@ -21,7 +21,9 @@ def case(path):
 
 
 def run(case_file, *sets, name=None, expect=0, mpi=0, timeout=1800, extra=()):
-    """Run hybeam on case_file with --set overrides; return the run folder."""
+    """Run hybeam on case_file with --set overrides; return the run folder.
+    expect: the exit code required, or None for any (the caller then reads
+    the run's summary.json status)."""
     out = os.path.join(SCRATCH, name or "run")
     cmd = [HYBEAM, case_file, "--output", out, "--overwrite", "--quiet"]
     if mpi:
@@ -31,7 +33,7 @@ def run(case_file, *sets, name=None, expect=0, mpi=0, timeout=1800, extra=()):
     cmd += list(extra)
     env = dict(os.environ, OMPI_MCA_rmaps_base_oversubscribe="1")
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
-    if p.returncode != expect:
+    if expect is not None and p.returncode != expect:
         print(" ".join(cmd))
         print(p.stdout[-3000:])
         print(stderr_tail(p.stderr))

@@ -22,15 +22,14 @@ def deflection_at(h, time):
 histories = {}
 for V0 in [4.0, 8.0, 12.0]:
     lo, hi = clamped_beam_band(V0, **CLAMPED_BEAM)
-    try:
-        folder = run(case("fem_clamped_beam/clamped_beam.prm"), f"striker/velocity={V0}",
-                     "material/hardening/hardening modulus B=0", "run/end time=0.01",
-                     name=f"v{V0:g}")
-    except SystemExit as e:
-        # The neck can thin until the run stops on its energy check (seen at
-        # 8 m/s, 9.2 ms); the history up to the last good state is kept.
-        check(False, f"V0 = {V0}: the run stopped before 10 ms ({e})")
-        folder = os.path.join(SCRATCH, f"v{V0:g}", "clamped_beam")
+    # The neck can thin until the run stops on its energy check (seen at
+    # 8 m/s, 9.2 ms): any exit code, then the status; the history up to the
+    # last good state is kept.
+    folder = run(case("fem_clamped_beam/clamped_beam.prm"), f"striker/velocity={V0}",
+                 "material/hardening/hardening modulus B=0", "run/end time=0.01",
+                 name=f"v{V0:g}", expect=None)
+    status = summary(folder)["status"]
+    check(status == "completed", f"V0 = {V0}: the run reached 10 ms (status {status})")
     h = histories[V0] = history(folder)
     t, w = h["time"], h["midspan_uy"]
     wf = sum(-x for tt, x in zip(t, w) if tt > 0.75 * t[-1]) / sum(1 for tt in t if tt > 0.75 * t[-1])
