@@ -63,8 +63,10 @@ namespace
     return L;
   }
 
+  // batched: all points in one Material::update_points() call (2D: the
+  // SIMD lanes of plane stress), as the FE cells and SPH blocks call it.
   void
-  run(benchmark::State &bench, const Material &m, const bool plastic)
+  run(benchmark::State &bench, const Material &m, const bool plastic, const bool batched = false)
   {
     const StressState s  = m.stress_state();
     const double      dt = 1e-8; // [s], typical explicit step; 1e3 1/s -> 1e-5 per step
@@ -82,6 +84,24 @@ namespace
         for (unsigned int i = 0; i < n_points; ++i)
           m.update(L[i], dt, rho[i], state[i]);
     const std::vector<MaterialPointState> loaded = state;
+    std::vector<double> Lc[2][4]; // the in-plane components of +L and -L
+    for (unsigned int k = 0; k < 4; ++k)
+      for (unsigned int i = 0; i < n_points; ++i)
+        {
+          Lc[0][k].push_back(L[i][k / 2][k % 2]);
+          Lc[1][k].push_back(-L[i][k / 2][k % 2]);
+        }
+    const auto sweep = [&](const double f) {
+      if (batched)
+        {
+          const auto &Ls = Lc[f > 0. ? 0 : 1];
+          m.update_points(n_points, Ls[0].data(), Ls[1].data(), Ls[2].data(), Ls[3].data(), dt,
+                          rho.data(), state.data());
+        }
+      else
+        for (unsigned int i = 0; i < n_points; ++i)
+          m.update(f * L[i], dt, rho[i], state[i]);
+    };
 
     double n_plastic = 0., n_updates = 0.;
     double sign      = 1.;
@@ -89,9 +109,9 @@ namespace
       {
         if (plastic)
           {
+            sweep(1.);
             for (unsigned int i = 0; i < n_points; ++i)
               {
-                m.update(L[i], dt, rho[i], state[i]);
                 n_plastic += (state[i].eps_p_rate > 0.);
                 if (state[i].eps_p > 0.5)
                   state[i] = loaded[i];
@@ -101,8 +121,7 @@ namespace
           {
             // elastic: reverse the loading every sweep so stresses stay bounded
             sign = -sign;
-            for (unsigned int i = 0; i < n_points; ++i)
-              m.update(sign * L[i], dt, rho[i], state[i]);
+            sweep(sign);
           }
         n_updates += n_points;
         benchmark::DoNotOptimize(state.data());
@@ -158,6 +177,27 @@ namespace
   {
     run(bench, make_material(jc_damage, s), true);
   }
+
+  // The same points through update_points() (plane stress: elastic-first
+  // and continued-flow updates in SIMD lanes); the scalar rows above, in
+  // the same run, are the baseline.
+  void
+  BM_JohnsonCookElasticBatched(benchmark::State &bench)
+  {
+    run(bench, make_material(jc_body, StressState::plane_stress), false, true);
+  }
+
+  void
+  BM_JohnsonCookPlasticBatched(benchmark::State &bench)
+  {
+    run(bench, make_material(jc_body, StressState::plane_stress), true, true);
+  }
+
+  void
+  BM_JohnsonCookPlasticWithJcDamageBatched(benchmark::State &bench)
+  {
+    run(bench, make_material(jc_damage, StressState::plane_stress), true, true);
+  }
 } // namespace
 
 BENCHMARK_TEMPLATE(BM_Elastic, StressState::plane_strain)->Name("elastic/plane_strain");
@@ -171,5 +211,11 @@ BENCHMARK_TEMPLATE(BM_JohnsonCookPlastic, StressState::plane_stress)->Name("john
 BENCHMARK_TEMPLATE(BM_JohnsonCookPlastic, StressState::three_dimensional)->Name("johnson_cook_plastic/3d");
 BENCHMARK_TEMPLATE(BM_JohnsonCookPlasticWithJcDamage, StressState::plane_strain)
   ->Name("johnson_cook_plastic_jc_damage/plane_strain");
+BENCHMARK_TEMPLATE(BM_JohnsonCookPlasticWithJcDamage, StressState::plane_stress)
+  ->Name("johnson_cook_plastic_jc_damage/plane_stress");
+BENCHMARK(BM_JohnsonCookElasticBatched)->Name("johnson_cook_elastic_batched/plane_stress");
+BENCHMARK(BM_JohnsonCookPlasticBatched)->Name("johnson_cook_plastic_batched/plane_stress");
+BENCHMARK(BM_JohnsonCookPlasticWithJcDamageBatched)
+  ->Name("johnson_cook_plastic_jc_damage_batched/plane_stress");
 
 BENCHMARK_MAIN();

@@ -13,6 +13,10 @@
 #include <cmath>
 #include <limits>
 
+#ifdef __AVX__
+#  include <immintrin.h>
+#endif
+
 namespace hybeam
 {
   namespace
@@ -366,9 +370,21 @@ namespace hybeam
       return std::exp(a * std::log(x));
     }
 
+    // ln(1 + u) for |u| < 0.1: 2 atanh(s), s = u/(2 + u) (|s| < 0.053), by
+    // the series to s^11 (Estrin's scheme; relative error < s^12/13 < 4e-17).
+    template <typename T>
+    inline T
+    log1p_mid(const T u)
+    {
+      const T s = u / (2. + u), s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
+      return 2. * s *
+             ((1. + s2 * (1. / 3.)) + s4 * (1. / 5. + s2 * (1. / 7.)) + s8 * (1. / 9. + s2 * (1. / 11.)));
+    }
+
     // ln x (x > 0) from the pair (x0, ln x0), updated to (x, ln x): the
     // series of ln(1 + u), u = x/x0 - 1, when |u| < 1e-3 (error < u^5/5 <
-    // 2e-16), libm otherwise.
+    // 2e-16), log1p_mid() when |u| < 0.1 (the step-to-step change of a
+    // plastic strain rate), libm otherwise.
     inline double
     continued_log(double &x0, double &log_x0, const double x)
     {
@@ -378,6 +394,12 @@ namespace hybeam
           if (std::abs(u) < 1e-3)
             {
               log_x0 += u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
+              x0 = x;
+              return log_x0;
+            }
+          if (std::abs(u) < 0.1)
+            {
+              log_x0 += log1p_mid(u);
               x0 = x;
               return log_x0;
             }
@@ -1284,6 +1306,135 @@ namespace hybeam
     typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
     constexpr unsigned int n_lanes = 4;
 
+    __attribute__((always_inline)) inline Lanes
+    to_lanes(const double *x)
+    {
+      Lanes v;
+      __builtin_memcpy(&v, x, sizeof(v));
+      return v;
+    }
+
+    __attribute__((always_inline)) inline Lanes
+    lanes_abs(const Lanes x)
+    {
+      return x < 0. ? -x : x;
+    }
+
+    // Up to four points of a plane-stress update, one per lane: the
+    // in-plane rate of deformation, rho/rho0, and the stored deviator and
+    // strain Jaumann-rotated over the step (Hughes-Winget; for zero spin
+    // the identity, as the scalar update that skips it).
+    struct PointLanes
+    {
+      Lanes Dxx, Dyy, Dxy, rr, inv_rho_ratio;
+      Lanes Sxx, Syy, Szz, Sxy; ///< rotated deviator at the start of the step
+      Lanes Exx, Eyy, Ezz, Exy; ///< rotated strain
+      Lanes p_n, lambda_n;
+    };
+
+    // Lanes l < n from the arrays (index l) and *st[l]; a padded lane (l >=
+    // n) is a point at rest (L = 0, rho/rho0 = 1) with the state of *st[l],
+    // which the caller points to one of the points. It is never written.
+    __attribute__((always_inline)) inline PointLanes
+    load_lanes(const unsigned int               n,
+               const double *const              L00,
+               const double *const              L01,
+               const double *const              L10,
+               const double *const              L11,
+               const double                     dt,
+               const double *const              rho_ratio,
+               MaterialPointState *const *const st)
+    {
+      alignas(32) double a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+      alignas(32) double sxx[n_lanes], syy[n_lanes], szz[n_lanes], sxy[n_lanes];
+      alignas(32) double exx[n_lanes], eyy[n_lanes], ezz[n_lanes], exy[n_lanes];
+      alignas(32) double pn[n_lanes], lam[n_lanes];
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          const bool                in = l < n;
+          const MaterialPointState &s  = *st[l];
+          a[l]                         = in ? L00[l] : 0.;
+          b[l]                         = in ? L01[l] : 0.;
+          c[l]                         = in ? L10[l] : 0.;
+          e[l]                         = in ? L11[l] : 0.;
+          r[l]                         = in ? rho_ratio[l] : 1.;
+          sxx[l]                       = s.S[0][0];
+          syy[l]                       = s.S[1][1];
+          szz[l]                       = s.S[2][2];
+          sxy[l]                       = s.S[0][1];
+          exx[l]                       = s.strain[0][0];
+          eyy[l]                       = s.strain[1][1];
+          ezz[l]                       = s.strain[2][2];
+          exy[l]                       = s.strain[0][1];
+          pn[l]                        = s.p;
+          lam[l]                       = s.thickness_stretch;
+        }
+      PointLanes  P;
+      const Lanes Lxx = to_lanes(a), Lxy = to_lanes(b), Lyx = to_lanes(c), Lyy = to_lanes(e);
+      P.rr       = to_lanes(r);
+      P.p_n      = to_lanes(pn);
+      P.lambda_n = to_lanes(lam);
+      P.Dxx = Lxx, P.Dyy = Lyy, P.Dxy = 0.5 * (Lxy + Lyx);
+
+      const Lanes az = 0.25 * dt * (Lyx - Lxy);
+      const Lanes a2 = az * az, inv = 1. / (1. + a2);
+      const Lanes qc = (1. - a2) * inv, qs = 2. * az * inv;
+      const Lanes cc = qc * qc, ss = qs * qs, cs = qc * qs;
+      const auto  rotate = [&](const Lanes xx, const Lanes yy, const Lanes xy, Lanes &rxx,
+                              Lanes &ryy, Lanes &rxy) {
+        rxx = cc * xx - 2. * cs * xy + ss * yy;
+        ryy = ss * xx + 2. * cs * xy + cc * yy;
+        rxy = cs * (xx - yy) + (cc - ss) * xy;
+      };
+      rotate(to_lanes(sxx), to_lanes(syy), to_lanes(sxy), P.Sxx, P.Syy, P.Sxy);
+      rotate(to_lanes(exx), to_lanes(eyy), to_lanes(exy), P.Exx, P.Eyy, P.Exy);
+      P.Szz           = to_lanes(szz);
+      P.Ezz           = to_lanes(ezz);
+      P.inv_rho_ratio = 1. / P.rr;
+      return P;
+    }
+
+    // The end of a lane's step, written back by store_lane(): deviator N,
+    // pressure, thickness stretch, D_zz, the work density increment
+    // J sigma_mid : D dt and the strain.
+    struct EndLanes
+    {
+      Lanes Nxx, Nyy, Nzz, Nxy, p, lambda_z, dz;
+      Lanes dw, Exx, Eyy, Ezz, Exy;
+
+      // dw and the strain from the rest (as update_point()).
+      __attribute__((always_inline)) void
+      finish(const PointLanes &P, const double dt)
+      {
+        const Lanes trD     = P.Dxx + P.Dyy + dz;
+        const Lanes J       = lambda_z * P.inv_rho_ratio;
+        const Lanes S_mid_D = 0.5 * ((P.Sxx * P.Dxx + P.Syy * P.Dyy + P.Szz * dz + 2. * P.Sxy * P.Dxy) +
+                                     (Nxx * P.Dxx + Nyy * P.Dyy + Nzz * dz + 2. * Nxy * P.Dxy));
+        dw  = J * (S_mid_D - 0.5 * (P.p_n + p) * trD) * dt;
+        Exx = P.Exx + P.Dxx * dt;
+        Eyy = P.Eyy + P.Dyy * dt;
+        Ezz = P.Ezz + dz * dt;
+        Exy = P.Exy + P.Dxy * dt;
+      }
+    };
+
+    __attribute__((always_inline)) inline void
+    store_lane(const Data &d, const EndLanes &R, const unsigned int l, MaterialPointState &s)
+    {
+      s.w_int += R.dw[l];
+      s.e_int += R.dw[l] * d.inv_rho0;
+      s.thickness_stretch = R.lambda_z[l];
+      s.S[0][0]           = R.Nxx[l];
+      s.S[1][1]           = R.Nyy[l];
+      s.S[2][2]           = R.Nzz[l];
+      s.S[0][1]           = R.Nxy[l];
+      s.strain[0][0]      = R.Exx[l];
+      s.strain[1][1]      = R.Eyy[l];
+      s.strain[2][2]      = R.Ezz[l];
+      s.strain[0][1]      = R.Exy[l];
+      s.p                 = R.p[l];
+    }
+
     // The plane-stress elastic-first update (linear EOS) of up to four points
     // at once: the operations of update_point<plane_stress, true, true>() on
     // the path it takes when the D_zz predictor needs no residual check
@@ -1291,46 +1442,32 @@ namespace hybeam
     // point per lane. A lane is written back only if its point stays
     // elastic; ok[l] says which were. The others are untouched but for the
     // yield-function cache (as after the scalar elastic-first update), and
-    // the caller runs the full update for them.
+    // the caller runs the full update for them. With in_flow, also points
+    // in continued flow (eps_p_rate > 0) that the plastic lanes found
+    // unloading: the full update's elastic solution is this one.
+    // (Its yield check is 1.5 S:S > sigma_y0^2 against sigma_eq > sigma_y0
+    // there: the same but at round-off.)
     void
-    plane_stress_elastic_lanes(const Data &        d,
-                               const unsigned int  n,
-                               const double *const L00,
-                               const double *const L01,
-                               const double *const L10,
-                               const double *const L11,
-                               const double        dt,
-                               const double *const rho_ratio,
+    plane_stress_elastic_lanes(const Data &                     d,
+                               const unsigned int               n,
+                               const double *const              L00,
+                               const double *const              L01,
+                               const double *const              L10,
+                               const double *const              L11,
+                               const double                     dt,
+                               const double *const              rho_ratio,
                                MaterialPointState *const *const st,
-                               bool *const                      ok)
+                               bool *const                      ok,
+                               const bool                       in_flow = false)
     {
-      alignas(32) double a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
-      alignas(32) double sxx[n_lanes], syy[n_lanes], szz[n_lanes], sxy[n_lanes];
-      alignas(32) double exx[n_lanes], eyy[n_lanes], ezz[n_lanes], exy[n_lanes];
-      alignas(32) double pn[n_lanes], lam[n_lanes], sy2[n_lanes];
-      const double inv_dt = 1. / dt;
+      const PointLanes P = load_lanes(n, L00, L01, L10, L11, dt, rho_ratio, st);
+      alignas(32) double sy2[n_lanes];
+      const double       inv_dt = 1. / dt;
       for (unsigned int l = 0; l < n_lanes; ++l)
         {
-          // Padded lanes: a point at rest (no flow, identity), never written.
-          const bool               in = l < n;
-          const MaterialPointState &s = *st[l]; // padded lanes: the caller repeats a point
-          a[l]   = in ? L00[l] : 0.;
-          b[l]   = in ? L01[l] : 0.;
-          c[l]   = in ? L10[l] : 0.;
-          e[l]   = in ? L11[l] : 0.;
-          r[l]   = in ? rho_ratio[l] : 1.;
-          sxx[l] = s.S[0][0];
-          syy[l] = s.S[1][1];
-          szz[l] = s.S[2][2];
-          sxy[l] = s.S[0][1];
-          exx[l] = s.strain[0][0];
-          eyy[l] = s.strain[1][1];
-          ezz[l] = s.strain[2][2];
-          exy[l] = s.strain[0][1];
-          pn[l]  = s.p;
-          lam[l] = s.thickness_stretch;
-          ok[l]  = in && s.eps_p_rate == 0.;
-          sy2[l] = 0.;
+          const MaterialPointState &s = *st[l];
+          ok[l]                       = l < n && (in_flow || s.eps_p_rate == 0.);
+          sy2[l]                      = 0.;
           if (ok[l])
             {
               // The yield check's sigma_y(eps_n, T_n): from the cache when
@@ -1343,36 +1480,11 @@ namespace hybeam
               sy2[l] = sy0 * sy0;
             }
         }
-      const auto lanes = [](const double *x) {
-        Lanes v;
-        __builtin_memcpy(&v, x, sizeof(v));
-        return v;
-      };
-      const auto lanes_abs = [](const Lanes x) { return x < 0. ? -x : x; };
 
       const double G2dt = 2. * d.G * dt;
-      const Lanes  Lxx = lanes(a), Lxy = lanes(b), Lyx = lanes(c), Lyy = lanes(e);
-      const Lanes  rr = lanes(r), p_n = lanes(pn), lambda_n = lanes(lam);
-      const Lanes  Dxx = Lxx, Dyy = Lyy, Dxy = 0.5 * (Lxy + Lyx);
-
-      // Jaumann rotation (Hughes-Winget); for az = 0 it is the identity.
-      const Lanes az = 0.25 * dt * (Lyx - Lxy);
-      const Lanes a2 = az * az, inv = 1. / (1. + a2);
-      const Lanes qc = (1. - a2) * inv, qs = 2. * az * inv;
-      const Lanes cc = qc * qc, ss = qs * qs, cs = qc * qs;
-      Lanes       Sxx = lanes(sxx), Syy = lanes(syy), Szz = lanes(szz), Sxy = lanes(sxy);
-      Lanes       Exx = lanes(exx), Eyy = lanes(eyy), Ezz = lanes(ezz), Exy = lanes(exy);
-      {
-        const Lanes xx = cc * Sxx - 2. * cs * Sxy + ss * Syy;
-        const Lanes yy = ss * Sxx + 2. * cs * Sxy + cc * Syy;
-        const Lanes xy = cs * (Sxx - Syy) + (cc - ss) * Sxy;
-        Sxx = xx, Syy = yy, Sxy = xy;
-        const Lanes exx2 = cc * Exx - 2. * cs * Exy + ss * Eyy;
-        const Lanes eyy2 = ss * Exx + 2. * cs * Exy + cc * Eyy;
-        const Lanes exy2 = cs * (Exx - Eyy) + (cc - ss) * Exy;
-        Exx = exx2, Eyy = eyy2, Exy = exy2;
-      }
-      const Lanes inv_rho_ratio = 1. / rr;
+      const Lanes  rr = P.rr, lambda_n = P.lambda_n;
+      const Lanes  Dxx = P.Dxx, Dyy = P.Dyy, Dxy = P.Dxy;
+      const Lanes  Sxx = P.Sxx, Syy = P.Syy, Szz = P.Szz, Sxy = P.Sxy;
 
       // D_zz from sigma_zz = 0 (the predictor of update_point()).
       const Lanes rr3_0  = rr / lambda_n;
@@ -1388,25 +1500,19 @@ namespace hybeam
       const Lanes x = dz * dt, x2 = x * x;
       const Lanes E = 1. + x2 * (0.5 + x2 * (1. / 24.));
       const Lanes O = x * (1. + x2 * (1. / 6.));
-      const Lanes lambda_z = lambda_n * (E + O);
-      const Lanes rr3      = rr3_0 * (E - O);
-      const Lanes trD      = Din + dz;
-      const Lanes tr3      = (Dxx + Dyy + dz) * (1. / 3.);
-      const Lanes Nxx = Sxx + G2dt * (Dxx - tr3), Nyy = Syy + G2dt * (Dyy - tr3);
-      const Lanes Nzz = Szz + G2dt * (dz - tr3), Nxy = Sxy + G2dt * Dxy;
-      const Lanes p   = d.K * (rr3 - 1.);
-      const Lanes SS  = Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy;
-      const auto  stays = fast & ~(1.5 * SS > lanes(sy2)); // as the scalar check
-
-      // Energies per reference volume, J sigma_mid : D dt.
-      const Lanes J       = lambda_z * inv_rho_ratio;
-      const Lanes S_mid_D = 0.5 * ((Sxx * Dxx + Syy * Dyy + Szz * dz + 2. * Sxy * Dxy) +
-                                   (Nxx * Dxx + Nyy * Dyy + Nzz * dz + 2. * Nxy * Dxy));
-      const Lanes dw = J * (S_mid_D - 0.5 * (p_n + p) * trD) * dt;
-      Exx += Dxx * dt;
-      Eyy += Dyy * dt;
-      Ezz += dz * dt;
-      Exy += Dxy * dt;
+      EndLanes    R;
+      R.dz               = dz;
+      R.lambda_z         = lambda_n * (E + O);
+      const Lanes rr3    = rr3_0 * (E - O);
+      const Lanes tr3    = (Dxx + Dyy + dz) * (1. / 3.);
+      R.Nxx              = Sxx + G2dt * (Dxx - tr3);
+      R.Nyy              = Syy + G2dt * (Dyy - tr3);
+      R.Nzz              = Szz + G2dt * (dz - tr3);
+      R.Nxy              = Sxy + G2dt * Dxy;
+      R.p                = d.K * (rr3 - 1.);
+      const Lanes SS     = R.Nxx * R.Nxx + R.Nyy * R.Nyy + R.Nzz * R.Nzz + 2. * R.Nxy * R.Nxy;
+      const auto  stays  = fast & ~(1.5 * SS > to_lanes(sy2)); // as the scalar check
+      R.finish(P, dt);
 
       for (unsigned int l = 0; l < n_lanes; ++l)
         {
@@ -1414,24 +1520,342 @@ namespace hybeam
           if (!ok[l])
             continue;
           MaterialPointState &s = *st[l];
-          s.w_int += dw[l];
-          s.e_int += dw[l] * d.inv_rho0;
+          store_lane(d, R, l, s);
           s.eps_p_rate               = 0.;
-          s.thickness_stretch        = lambda_z[l];
           s.dzz_predictor_correction = 0.;
-          s.S[0][0]                  = Nxx[l];
-          s.S[1][1]                  = Nyy[l];
-          s.S[2][2]                  = Nzz[l];
-          s.S[0][1]                  = Nxy[l];
-          s.strain[0][0]             = Exx[l];
-          s.strain[1][1]             = Eyy[l];
-          s.strain[2][2]             = Ezz[l];
-          s.strain[0][1]             = Exy[l];
-          s.p                        = p[l];
           if (d.damage != DamageModel::none)
             {
               const Sym Sn = load(s.S), eps = load(s.strain);
-              update_damage<false>(d, Sn, p[l], eps, 0., 0., s);
+              update_damage<false>(d, Sn, R.p[l], eps, 0., 0., s);
+            }
+        }
+    }
+
+    // The plastic plane-stress update (linear EOS) of up to four points in
+    // continued flow (eps_p_rate > 0) at once: the operations of
+    // update_point<plane_stress, true>() on its continued-flow path
+    // (plastic_predictor(), plane_stress_newton()), one point per lane, on
+    // the branches of the series that hold within a step of steady flow:
+    // the thickness stretch by exp_pair_small()'s series, eps^n and T*^m by
+    // power_from_u()'s series (|u| < 3e-2) from the cached pairs, ln(rate)
+    // by continued_log()'s series. A lane whose point leaves these branches
+    // at any point (a libm call in the scalar update, a Newton that breaks
+    // off or does not converge, unloading) is dropped: ok[l] is false and
+    // the point is untouched, cache included; the caller runs the scalar
+    // update for it. Lanes that converge earlier keep their values while
+    // the others iterate. unloading[l]: dropped because the predictor
+    // found the point unloading (the full update then takes the elastic
+    // solution). Models: any strength but elastic and Cowper-Symonds (the
+    // caller checks).
+    void
+    plane_stress_plastic_lanes(const Data &                     d,
+                               const unsigned int               n,
+                               const double *const              L00,
+                               const double *const              L01,
+                               const double *const              L10,
+                               const double *const              L11,
+                               const double                     dt,
+                               const double *const              rho_ratio,
+                               MaterialPointState *const *const st,
+                               bool *const                      ok,
+                               bool *const                      unloading)
+    {
+      const PointLanes P = load_lanes(n, L00, L01, L10, L11, dt, rho_ratio, st);
+      alignas(32) double en[n_lanes], tn[n_lanes], rate[n_lanes], corr[n_lanes];
+      alignas(32) double c_eps[n_lanes], c_epn[n_lanes], c_ts[n_lanes], c_tsm[n_lanes],
+        c_rate[n_lanes], c_lrate[n_lanes], in_lane[n_lanes];
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          const MaterialPointState &s = *st[l];
+          en[l]                       = s.eps_p;
+          tn[l]                       = s.temperature;
+          rate[l]                     = s.eps_p_rate;
+          corr[l]                     = s.dzz_predictor_correction;
+          c_eps[l]                    = s.cache.eps;
+          c_epn[l]                    = s.cache.eps_pow_n;
+          c_ts[l]                     = s.cache.Ts;
+          c_tsm[l]                    = s.cache.Ts_pow_m;
+          c_rate[l]                   = s.cache.rate;
+          c_lrate[l]                  = s.cache.log_rate;
+          in_lane[l]                  = l < n && s.eps_p_rate > 0. ? 1. : 0.;
+        }
+      const auto   vsqrt  = [](const Lanes x) { // correctly rounded, as std::sqrt
+#ifdef __AVX__
+        return Lanes(_mm256_sqrt_pd(__m256d(x)));
+#else
+        Lanes y = x;
+        for (unsigned int l = 0; l < n_lanes; ++l)
+          y[l] = std::sqrt(x[l]);
+        return y;
+#endif
+      };
+      const double inv_dt = 1. / dt;
+      const double G2dt = 2. * d.G * dt, G3 = 3. * d.G;
+      const Lanes  zero = to_lanes(in_lane) * 0.;
+
+      // bad: a lane that leaves the vectorised branches (or was never in)
+      auto bad = ~(to_lanes(in_lane) > 0.);
+
+      const Lanes rr = P.rr, p_n = P.p_n, lambda_n = P.lambda_n;
+      const Lanes Dxx = P.Dxx, Dyy = P.Dyy, Dxy = P.Dxy, inv_rho_ratio = P.inv_rho_ratio;
+      const Lanes Sxx = P.Sxx, Syy = P.Syy, Szz = P.Szz, Sxy = P.Sxy;
+      const Lanes eps_n = to_lanes(en), T_n = to_lanes(tn);
+      const Lanes guess = to_lanes(rate) * dt;
+
+      // YieldFunction::start(): eps_n^n and T*_n^m from the cached pairs.
+      Lanes ce = to_lanes(c_eps), cen = to_lanes(c_epn), cts = to_lanes(c_ts), ctm = to_lanes(c_tsm);
+      Lanes crate = to_lanes(c_rate), clog = to_lanes(c_lrate);
+      Lanes pw0 = zero, inv_eps_n = zero;
+      const auto power_small = [](const double a, const Lanes u) { // binomial_small()
+        return 1. + a * u * (1. + (a - 1.) * 0.5 * u * (1. + (a - 2.) * (1. / 3.) * u *
+                                                           (1. + (a - 3.) * 0.25 * u)));
+      };
+      const auto power_mid = [](const Material::Data::Binomial &k, const Lanes u) { // binomial_mid()
+        const Lanes u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
+        const Lanes q0 = k[0] * u, q1 = k[1] + k[2] * u, q2 = k[3] + k[4] * u;
+        const Lanes q3 = k[5] + k[6] * u, q4 = k[7] + k[8] * u;
+        return (q0 + q1 * u2) + (q2 + q3 * u2) * u4 + q4 * u8;
+      };
+      // power_from_u() on its series branches (|u| < 3e-2; the caller
+      // marks the others bad)
+      const auto power_from = [&](const double a, const Material::Data::Binomial &k, const Lanes u,
+                                  const Lanes x0_pow_a) {
+        const Lanes au = lanes_abs(u);
+        return au < 1e-3 ? x0_pow_a * power_small(a, u) : x0_pow_a + x0_pow_a * power_mid(k, u);
+      };
+      // power_and_inverse() with x0 > 0 and |u| < 1e-3 (else bad)
+      const auto power_and_inv = [&](const double a, const Lanes x, const Lanes x0,
+                                     const Lanes x0_pow_a, const auto need, Lanes &inv_x) {
+        const Lanes rx = 1. / x0;
+        const Lanes u  = (x - x0) * rx;
+        bad |= need & (~(x0 > 0.) | ~(lanes_abs(u) < 1e-3));
+        inv_x = rx * (1. - u * (1. - u * (1. - u * (1. - u))));
+        return x0_pow_a * power_small(a, u);
+      };
+      if (d.linear_static)
+        pw0 = eps_n;
+      else
+        {
+          bad |= ~(eps_n > 0.);
+          pw0 = power_and_inv(d.n, eps_n, ce, cen, eps_n > 0., inv_eps_n);
+          ce  = eps_n;
+          cen = pw0;
+        }
+      Lanes Ts0 = zero, tm0 = zero, inv_Ts0 = zero, theta0 = zero + 1.;
+      auto  hot0 = Ts0 > 1.; // T*_n > 0
+      if (d.thermal_soften)
+        {
+          Ts0 = (T_n - d.T_ref) * d.inv_dT_melt;
+          bad |= Ts0 >= 1.;
+          hot0 = Ts0 > 0.;
+          if (d.m == 1.)
+            tm0 = Ts0, inv_Ts0 = 1. / Ts0;
+          else
+            tm0 = power_and_inv(d.m, Ts0, cts, ctm, hot0, inv_Ts0);
+          // a lane at T*_n <= 0 leaves the pairs alone
+          tm0     = hot0 ? tm0 : zero;
+          inv_Ts0 = hot0 ? inv_Ts0 : zero;
+          theta0  = hot0 ? 1. - tm0 : theta0;
+          cts     = hot0 ? Ts0 : cts;
+          ctm     = hot0 ? tm0 : ctm;
+        }
+      const Lanes sy0 = (d.A + d.B * pw0) * theta0;
+
+      // PlaneStress, plastic_predictor()
+      const Lanes rr3_0  = rr / lambda_n;
+      const Lanes Din    = Dxx + Dyy;
+      const Lanes SrD_in = Sxx * Dxx + Syy * Dyy + 2. * Sxy * Dxy;
+      const double p_roundoff = 1e-15 * (d.K + d.G);
+      const Lanes p0     = d.K * (rr3_0 - 1.);
+      const Lanes Kt0    = d.K * rr3_0;
+      Lanes       dzp;
+      {
+        const Lanes  cS  = Sxx * Sxx + Syy * Syy + Szz * Szz + 2. * Sxy * Sxy;
+        const double G2  = 2. * d.G;
+        const Lanes  num = cS * (Szz - p0 - dt * G2 * Din / 3.) - dt * G2 * SrD_in * Szz;
+        const Lanes  den = dt * (cS * (2. * G2 / 3. + Kt0) - G2 * Szz * Szz);
+        dzp              = -num / den;
+        const auto unload = ~bad & ((cS > 0.) & ~(SrD_in + Szz * dzp > 0.));
+        for (unsigned int l = 0; l < n_lanes; ++l)
+          unloading[l] = unload[l] != 0;
+        bad |= ~(cS > 0.) | ~(SrD_in + Szz * dzp > 0.);
+      }
+
+      // plane_stress_newton()
+      Lanes dzc = dzp + to_lanes(corr), x = guess;
+      Lanes lambda_z = zero, rr3 = zero, Nxx = zero, Nyy = zero, Nzz = zero, Nxy = zero;
+      Lanes sig_tr = zero, dsy_out = zero, p = zero, dz = zero;
+      auto  done   = bad;
+      // set_dz(): the trial state at dz (|dz dt| < 1e-3, else bad)
+      const auto set_dz = [&](const Lanes z, const auto live) {
+        const Lanes arg = z * dt, x2 = arg * arg;
+        bad |= live & ~(lanes_abs(arg) < 1e-3);
+        const Lanes E   = 1. + x2 * (0.5 + x2 * (1. / 24.));
+        const Lanes O   = arg * (1. + x2 * (1. / 6.));
+        const Lanes tr3 = (Dxx + Dyy + z) * (1. / 3.);
+        lambda_z        = live ? lambda_n * (E + O) : lambda_z;
+        rr3             = live ? rr3_0 * (E - O) : rr3;
+        dz              = live ? z : dz;
+        Nxx             = live ? Sxx + G2dt * (Dxx - tr3) : Nxx;
+        Nyy             = live ? Syy + G2dt * (Dyy - tr3) : Nyy;
+        Nzz             = live ? Szz + G2dt * (z - tr3) : Nzz;
+        Nxy             = live ? Sxy + G2dt * Dxy : Nxy;
+      };
+      const auto scale_to = [&](const Lanes beta, const auto live) {
+        Nxx = live ? Nxx * beta : Nxx;
+        Nyy = live ? Nyy * beta : Nyy;
+        Nzz = live ? Nzz * beta : Nzz;
+        Nxy = live ? Nxy * beta : Nxy;
+        p   = live ? d.K * (rr3 - 1.) : p;
+      };
+#pragma GCC unroll 1
+      for (unsigned int it = 0; it < 30; ++it)
+        {
+          const auto live = ~(done | bad);
+          bool       any  = false;
+          for (unsigned int l = 0; l < n_lanes; ++l)
+            any = any || live[l] != 0;
+          if (!any)
+            break;
+          set_dz(dzc, live);
+          const Lanes sig = vsqrt(1.5 * (Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy));
+          bad |= live & ~((x > 0.) & (G3 * x < sig));
+          const Lanes inv_sig = 1. / sig;
+          const Lanes kappa   = d.kappa0 * lambda_z * inv_rho_ratio;
+
+          // YieldFunction::operator()(x, sig, kappa)
+          Lanes ss, dss;
+          if (d.linear_static)
+            {
+              ss  = d.A + d.B * (eps_n + x);
+              dss = zero + d.B;
+            }
+          else
+            {
+              const Lanes eps = eps_n + x;
+              const Lanes u   = x * inv_eps_n;
+              bad |= live & ~(lanes_abs(u) < 3e-2);
+              const Lanes pw      = power_from(d.n, d.binom_n, u, pw0);
+              const Lanes inv_eps = inv_eps_n * (1. - u * (1. - u * (1. - u)));
+              ce                  = live ? eps : ce;
+              cen                 = live ? pw : cen;
+              ss                  = d.A + d.B * pw;
+              dss                 = d.n * d.B * pw * inv_eps;
+            }
+          Lanes R = zero + 1., dR = zero;
+          if (d.strength == StrengthModel::johnson_cook && d.C > 0.)
+            {
+              const Lanes xr   = x * inv_dt / d.eps_dot0;
+              const auto  fast = xr > 1.;
+              const Lanes u    = (xr - crate) / crate;
+              bad |= live & fast & (~(crate > 0.) | ~(lanes_abs(u) < 0.1));
+              const Lanes lg = lanes_abs(u) < 1e-3 ? clog + u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25))) :
+                                                clog + log1p_mid(u);
+              const auto  up = live & fast;
+              clog           = up ? lg : clog;
+              crate          = up ? xr : crate;
+              R              = fast ? 1. + d.C * lg : R;
+              dR             = fast ? d.C / x : dR;
+            }
+          Lanes Th = zero + 1., dTh = zero;
+          if (d.thermal_soften)
+            {
+              const Lanes T  = T_n + kappa * (sig - 3. * d.G * x) * x;
+              const Lanes Ts = (T - d.T_ref) * d.inv_dT_melt;
+              bad |= live & (Ts >= 1.);
+              const auto hot = Ts > 0.;
+              Lanes      tm, tm_over_Ts;
+              if (d.m == 1.)
+                tm = Ts, tm_over_Ts = zero + 1.;
+              else
+                {
+                  bad |= live & hot & ~hot0;
+                  const Lanes u = (Ts - Ts0) * inv_Ts0;
+                  bad |= live & hot & ~(lanes_abs(u) < 3e-2);
+                  tm         = power_from(d.m, d.binom_m, u, tm0);
+                  tm_over_Ts = tm * (inv_Ts0 * (1. - u * (1. - u * (1. - u))));
+                  cts        = live & hot ? Ts : cts;
+                  ctm        = live & hot ? tm : ctm;
+                }
+              Th  = hot ? 1. - tm : Th;
+              dTh = hot ? -d.m * tm_over_Ts * kappa * (sig - 6. * d.G * x) * d.inv_dT_melt : dTh;
+            }
+          const Lanes sy  = ss * R * Th;
+          const Lanes dsy = dss * R * Th + ss * dR * Th + ss * R * dTh;
+
+          const Lanes beta  = 1. - G3 * x * inv_sig;
+          const Lanes Szz_t = Nzz;
+          scale_to(beta, live);
+          const Lanes R1  = sig - G3 * x - sy;
+          const Lanes R2  = Nzz - p;
+          const Lanes tol = 1e-13 * (lanes_abs(Nxx) + lanes_abs(Nyy) + lanes_abs(Nzz) + lanes_abs(Nxy) + lanes_abs(p) +
+                                     lanes_abs(p_n) + lanes_abs(Szz)) +
+                            p_roundoff;
+          const auto conv = live & ~bad & (lanes_abs(R1) <= 1e-13 * sig) & (lanes_abs(R2) <= tol);
+          sig_tr  = conv ? sig : sig_tr;
+          dsy_out = conv ? dsy : dsy_out;
+          done |= conv;
+
+          const auto  go  = live & ~conv;
+          const Lanes aa  = 1.5 * G2dt * Szz_t * inv_sig;
+          const Lanes J11 = aa, J12 = -(G3 + dsy);
+          const Lanes J21 = G3 * x * inv_sig * inv_sig * aa * Szz_t + beta * (2. / 3.) * G2dt +
+                            d.K * rr3 * dt;
+          const Lanes J22     = -G3 * Szz_t * inv_sig;
+          const Lanes inv_det = 1. / (J11 * J22 - J12 * J21);
+          const Lanes ddz     = (-R1 * J22 + R2 * J12) * inv_det;
+          const Lanes dx      = (-R2 * J11 + R1 * J21) * inv_det;
+          dzc                 = go ? dzc + ddz : dzc;
+          x                   = go ? x + dx : x;
+          const auto quad = go & (lanes_abs(dx) <= 1e-6 * x) & (G3 * dt * lanes_abs(ddz) <= 1e-6 * sig);
+          // Quadratic convergence: the step without re-evaluating sigma_y.
+          set_dz(dzc, quad & ~bad);
+          const Lanes sig2     = sig + aa * ddz;
+          const Lanes inv_sig2 = inv_sig * (1. - aa * ddz * inv_sig);
+          bad |= quad & ~((x > 0.) & (G3 * x < sig2));
+          const auto fin = quad & ~bad;
+          scale_to(1. - G3 * x * inv_sig2, fin);
+          sig_tr  = fin ? sig2 : sig_tr;
+          dsy_out = fin ? dsy : dsy_out;
+          done |= fin;
+        }
+      // Not converged in 30 iterations, or sigma_tr <= sigma_y0 (the
+      // scalar update then takes the elastic solution): the scalar update.
+      bad |= ~done | ~(sig_tr > sy0);
+
+      // update_point(): energies, plastic strain, temperature, strain.
+      EndLanes R;
+      R.Nxx = Nxx, R.Nyy = Nyy, R.Nzz = Nzz, R.Nxy = Nxy;
+      R.p = p, R.lambda_z = lambda_z, R.dz = dz;
+      R.finish(P, dt);
+      const Lanes Delta = x;
+      const Lanes J     = lambda_z * inv_rho_ratio;
+      const Lanes seq   = sig_tr - G3 * Delta;
+      const Lanes T_new = T_n + d.kappa0 * J * (sig_tr - 3. * d.G * Delta) * Delta;
+      const Lanes dwp   = J * seq * Delta;
+
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          ok[l] = l < n && bad[l] == 0;
+          if (!ok[l])
+            continue;
+          MaterialPointState &s = *st[l];
+          store_lane(d, R, l, s);
+          s.eps_p += Delta[l];
+          s.eps_p_rate               = Delta[l] * inv_dt;
+          s.temperature              = T_new[l];
+          s.w_p += dwp[l];
+          s.dzz_predictor_correction = dz[l] - dzp[l];
+          s.cache.eps                = ce[l];
+          s.cache.eps_pow_n          = cen[l];
+          s.cache.Ts                 = cts[l];
+          s.cache.Ts_pow_m           = ctm[l];
+          s.cache.rate               = crate[l];
+          s.cache.log_rate           = clog[l];
+          if (d.damage != DamageModel::none)
+            {
+              const Sym Sn = load(s.S), eps = load(s.strain);
+              update_damage<false>(d, Sn, p[l], eps, Delta[l], seq[l], s);
             }
         }
     }
@@ -1537,29 +1961,101 @@ namespace hybeam
     const Data &d     = *data;
     const bool  lanes = state_kind == StressState::plane_stress &&
                        d.strength != StrengthModel::elastic && d.eos == EquationOfState::linear;
-    for (unsigned int q0 = 0; q0 < n; q0 += n_lanes)
+    const bool  plastic_lanes = lanes && d.strength != StrengthModel::cowper_symonds;
+    constexpr unsigned int chunk = 64;
+    for (unsigned int c0 = 0; c0 < n; c0 += chunk)
       {
-        const unsigned int m = std::min(n_lanes, n - q0);
-        bool               ok[n_lanes] = {false, false, false, false};
-        // Lanes only for two or more elastic-first updates (a point in
-        // continued flow, eps_p_rate > 0, takes the full update anyway).
-        unsigned int n_elastic = 0;
+        const unsigned int nc = std::min(chunk, n - c0);
+        // done[k]: updated in lanes; tried[k]: the lanes did what the
+        // elastic-first update does, the full update remains.
+        bool done[chunk], tried[chunk], unload[chunk];
+        for (unsigned int k = 0; k < nc; ++k)
+          done[k] = tried[k] = unload[k] = false;
         if (lanes)
-          for (unsigned int l = 0; l < m; ++l)
-            n_elastic += states[q0 + l]->eps_p_rate == 0. ? 1 : 0;
-        const bool in_lanes = lanes && n_elastic >= 2;
-        if (in_lanes)
           {
-            MaterialPointState *st[n_lanes];
-            for (unsigned int l = 0; l < n_lanes; ++l)
-              st[l] = states[q0 + (l < m ? l : 0)];
-            plane_stress_elastic_lanes(d, m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt,
-                                       rho_ratio + q0, st, ok);
+            // Elastic-first updates, four consecutive points at a time
+            // (lanes only for two or more: a point in continued flow,
+            // eps_p_rate > 0, takes the full update anyway).
+            for (unsigned int k0 = 0; k0 < nc; k0 += n_lanes)
+              {
+                const unsigned int m = std::min(n_lanes, nc - k0);
+                unsigned int       n_elastic = 0;
+                for (unsigned int l = 0; l < m; ++l)
+                  n_elastic += states[c0 + k0 + l]->eps_p_rate == 0. ? 1 : 0;
+                if (n_elastic < 2)
+                  continue;
+                const unsigned int  q0 = c0 + k0;
+                MaterialPointState *st[n_lanes];
+                bool                ok[n_lanes] = {false, false, false, false};
+                for (unsigned int l = 0; l < n_lanes; ++l)
+                  st[l] = states[q0 + (l < m ? l : 0)];
+                plane_stress_elastic_lanes(d, m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt,
+                                           rho_ratio + q0, st, ok);
+                for (unsigned int l = 0; l < m; ++l)
+                  {
+                    done[k0 + l]  = ok[l];
+                    tried[k0 + l] = states[q0 + l]->eps_p_rate == 0.;
+                  }
+              }
           }
-        for (unsigned int l = 0; l < m; ++l)
+        if (plastic_lanes)
           {
-            const unsigned int q = q0 + l;
-            if (ok[l])
+            // Points in continued flow, gathered four at a time (lanes for
+            // two or more).
+            // Lane l of a group gets point idx[l] (padded lanes repeat the first).
+            const auto gather = [&](const unsigned int *ix, const unsigned int m, double *a,
+                                    double *b, double *c, double *e, double *r,
+                                    MaterialPointState **st) {
+              for (unsigned int l = 0; l < n_lanes; ++l)
+                {
+                  const unsigned int q = c0 + ix[l < m ? l : 0];
+                  a[l]                 = L00[q];
+                  b[l]                 = L01[q];
+                  c[l]                 = L10[q];
+                  e[l]                 = L11[q];
+                  r[l]                 = rho_ratio[q];
+                  st[l]                = states[q];
+                }
+            };
+            unsigned int idx[chunk], n_flow = 0;
+            for (unsigned int k = 0; k < nc; ++k)
+              if (states[c0 + k]->eps_p_rate > 0.)
+                idx[n_flow++] = k;
+            for (unsigned int j0 = 0; j0 + 1 < n_flow; j0 += n_lanes)
+              {
+                const unsigned int  m = std::min(n_lanes, n_flow - j0);
+                alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+                MaterialPointState *st[n_lanes];
+                bool                ok[n_lanes] = {false, false, false, false}, unl[n_lanes];
+                gather(idx + j0, m, a, b, c, e, r, st);
+                plane_stress_plastic_lanes(d, m, a, b, c, e, dt, r, st, ok, unl);
+                for (unsigned int l = 0; l < m; ++l)
+                  {
+                    done[idx[j0 + l]]  = ok[l];
+                    unload[idx[j0 + l]] = unl[l];
+                  }
+              }
+            // Those found unloading: the elastic solution in lanes.
+            unsigned int n_unl = 0;
+            for (unsigned int k = 0; k < nc; ++k)
+              if (unload[k])
+                idx[n_unl++] = k;
+            for (unsigned int j0 = 0; j0 + 1 < n_unl; j0 += n_lanes)
+              {
+                const unsigned int  m = std::min(n_lanes, n_unl - j0);
+                alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+                MaterialPointState *st[n_lanes];
+                bool                ok[n_lanes] = {false, false, false, false};
+                gather(idx + j0, m, a, b, c, e, r, st);
+                plane_stress_elastic_lanes(d, m, a, b, c, e, dt, r, st, ok, true);
+                for (unsigned int l = 0; l < m; ++l)
+                  done[idx[j0 + l]] = ok[l];
+              }
+          }
+        for (unsigned int k = 0; k < nc; ++k)
+          {
+            const unsigned int q = c0 + k;
+            if (done[k])
               continue;
             Assert(rho_ratio[q] > 0., dealii::ExcMessage("rho_ratio must be > 0"));
             dealii::Tensor<2, 3> L;
@@ -1569,10 +2065,10 @@ namespace hybeam
             L[1][1] = L11[q];
             try
               {
-                if (in_lanes)
+                if (tried[k] || (plastic_lanes && states[q]->eps_p_rate > 0.))
                   {
-                    // The lanes did what the elastic-first update does: the
-                    // full update (continued flow, or the point yields).
+                    // What remains of update_plastic_point(): the full update
+                    // (the point yields, or continued flow).
                     update_point<StressState::plane_stress, true>(d, L, dt, rho_ratio[q], *states[q]);
                   }
                 else
@@ -1582,7 +2078,7 @@ namespace hybeam
               {
                 if (!on_error)
                   throw;
-                (*on_error)(q, e);
+                (*on_error)(c0 + k, e);
               }
           }
       }

@@ -660,17 +660,22 @@ TEST(Material, ElasticRangeOfAPlasticModelIsTheElasticUpdate)
 // padded lane groups) loaded so that some stay elastic, some yield, unload
 // and reload: every state field within 1e-12 of its scale after each step
 // (the lanes do the operations of the scalar update, but the compiler may
-// fuse them differently). Also the stress states and models without
-// lanes. Reference: Material::update(), point by point.
+// fuse them differently), the pressure p = K (rho/rho0 - 1) within one ulp
+// of rho/rho0 more (K 1e-15), and the work densities within that times
+// the volume change. Also the stress states and models without lanes.
+// Reference: Material::update(), point by point.
 TEST(Material, UpdatePointsIsUpdateAtEachPoint)
 {
   struct Case
   {
     std::string body;
     StressState s;
+    double      noise = 50.; ///< random part of L [1/s]
   };
   const std::vector<Case> cases = {
     {"set preset = weldox460e", StressState::plane_stress},
+    // smooth loading: continued plastic flow in the plastic lanes
+    {"set preset = weldox460e", StressState::plane_stress, 0.},
     {"set preset = weldox460e\nset damage model = none", StressState::plane_stress},
     {"set strength model = linear hardening\nsubsection hardening\n set yield stress A = 300e6\n"
      " set hardening modulus B = 1e9\nend",
@@ -686,7 +691,7 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
         std::vector<MaterialPointState>        a(n, m.initial_state()), b(n, m.initial_state());
         std::vector<std::array<double, 4>>     M(n);
         std::vector<double>                    phase(n), amp(n), rr(n, 1.), sw(n, 0.), se(n, 0.),
-          ss(n, 0.);
+          ss(n, 0.), sv(n, 0.);
         for (unsigned int q = 0; q < n; ++q)
           {
             for (double &x : M[q])
@@ -705,8 +710,9 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
               {
                 const double f = amp[q] * std::sin(2. * M_PI * step / 150. + phase[q]);
                 for (unsigned int k = 0; k < 4; ++k)
-                  L[k][q] = f * M[q][k] + 50. * u(rng);
+                  L[k][q] = f * M[q][k] + c.noise * u(rng);
                 rr[q] *= std::exp(-(L[0][q] + L[3][q]) * dt);
+                sv[q] += std::abs(L[0][q] + L[3][q]) * dt;
               }
             m.update_points(n, L[0].data(), L[1].data(), L[2].data(), L[3].data(), dt, rr.data(),
                             a.data());
@@ -727,13 +733,15 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
                 se[q] = std::max(se[q], 1e-6 + y.strain.norm());
                 ss[q]           = std::max(ss[q], 1. + y.S.norm() + std::abs(y.p));
                 const double sc = ss[q];
+                // p = K (rho/rho0 - 1): one ulp of rho/rho0 is K 1.1e-16
+                const double pr = 1e-15 * m.bulk_modulus();
                 for (unsigned int i = 0; i < 3; ++i)
                   for (unsigned int j = 0; j < 3; ++j)
                     {
                       ASSERT_NEAR(x.S[i][j], y.S[i][j], 1e-12 * sc) << where;
                       ASSERT_NEAR(x.strain[i][j], y.strain[i][j], 1e-12 * se[q]) << where;
                     }
-                ASSERT_NEAR(x.p, y.p, 1e-12 * sc) << where;
+                ASSERT_NEAR(x.p, y.p, 1e-12 * sc + pr) << where;
                 ASSERT_NEAR(x.eps_p, y.eps_p, 1e-12 * (se[q] + y.eps_p)) << where;
                 ASSERT_NEAR(x.eps_p_rate, y.eps_p_rate, 1e-12 * (se[q] + y.eps_p) / dt) << where;
                 ASSERT_NEAR(x.temperature, y.temperature, 1e-12 * y.temperature) << where;
@@ -742,9 +750,12 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
                 // stored energy; w_int itself can be near 0 after unloading).
                 sw[q] = std::max(sw[q], 1. + std::abs(y.w_int) + std::abs(y.w_p) +
                                           sc * y.strain.norm());
-                ASSERT_NEAR(x.w_int, y.w_int, 1e-12 * sw[q]) << where;
+                // and the pressure's round-off pr times the volume change
+                // (tr D dt, D_zz included: at most twice the in-plane trace).
+                const double swp = 1e-12 * sw[q] + 2. * pr * sv[q];
+                ASSERT_NEAR(x.w_int, y.w_int, swp) << where;
                 ASSERT_NEAR(x.w_p, y.w_p, 1e-12 * sw[q]) << where;
-                ASSERT_NEAR(x.e_int, y.e_int, 1e-12 * sw[q] / m.density()) << where;
+                ASSERT_NEAR(x.e_int, y.e_int, swp / m.density()) << where;
                 ASSERT_NEAR(x.thickness_stretch, y.thickness_stretch, 1e-14) << where;
                 if (y.eps_p_rate > 0.)
                   ++n_plastic;
