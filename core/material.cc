@@ -372,6 +372,9 @@ namespace hybeam
 
     // ln(1 + u) for |u| < 0.1: 2 atanh(s), s = u/(2 + u) (|s| < 0.053), by
     // the series to s^11 (Estrin's scheme; relative error < s^12/13 < 4e-17).
+    // For the plastic lanes, which have no libm ln: continued_log() there
+    // takes it for 1e-3 <= |u| < 0.1 (the scalar update calls ln, which
+    // measured no slower).
     template <typename T>
     inline T
     log1p_mid(const T u)
@@ -383,8 +386,7 @@ namespace hybeam
 
     // ln x (x > 0) from the pair (x0, ln x0), updated to (x, ln x): the
     // series of ln(1 + u), u = x/x0 - 1, when |u| < 1e-3 (error < u^5/5 <
-    // 2e-16), log1p_mid() when |u| < 0.1 (the step-to-step change of a
-    // plastic strain rate), libm otherwise.
+    // 2e-16), libm otherwise.
     inline double
     continued_log(double &x0, double &log_x0, const double x)
     {
@@ -394,12 +396,6 @@ namespace hybeam
           if (std::abs(u) < 1e-3)
             {
               log_x0 += u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
-              x0 = x;
-              return log_x0;
-            }
-          if (std::abs(u) < 0.1)
-            {
-              log_x0 += log1p_mid(u);
               x0 = x;
               return log_x0;
             }
@@ -833,7 +829,8 @@ namespace hybeam
         , p_roundoff(1e-15 * (d.K + d.G))
       {}
 
-      void
+      // (always inlined: the elastic updates keep their state in registers)
+      __attribute__((always_inline)) void
       set_dz(const double dz)
       {
         D.zz = dz;
@@ -846,7 +843,7 @@ namespace hybeam
         add_deviatoric_increment<false>(Sn, D, G2dt);
       }
 
-      void
+      __attribute__((always_inline)) void
       update_pressure()
       {
         if (d.eos == EquationOfState::linear)
@@ -1538,7 +1535,8 @@ namespace hybeam
     // the branches of the series that hold within a step of steady flow:
     // the thickness stretch by exp_pair_small()'s series, eps^n and T*^m by
     // power_from_u()'s series (|u| < 3e-2) from the cached pairs, ln(rate)
-    // by continued_log()'s series. A lane whose point leaves these branches
+    // by continued_log()'s series (|u| < 1e-3) or log1p_mid() (|u| < 0.1,
+    // where the scalar update calls ln: the two agree to round-off). A lane whose point leaves these branches
     // at any point (a libm call in the scalar update, a Newton that breaks
     // off or does not converge, unloading) is dropped: ok[l] is false and
     // the point is untouched, cache included; the caller runs the scalar
@@ -1963,14 +1961,34 @@ namespace hybeam
                        d.strength != StrengthModel::elastic && d.eos == EquationOfState::linear;
     const bool  plastic_lanes = lanes && d.strength != StrengthModel::cowper_symonds;
     constexpr unsigned int chunk = 64;
+    // Lane l of a group gets point c0 + ix[l] (padded lanes repeat the first).
+    const auto gather = [&](const unsigned int c0, const unsigned int *ix, const unsigned int m,
+                            double *a, double *b, double *c, double *e, double *r,
+                            MaterialPointState **st) {
+      for (unsigned int l = 0; l < n_lanes; ++l)
+        {
+          const unsigned int q = c0 + ix[l < m ? l : 0];
+          a[l]                 = L00[q];
+          b[l]                 = L01[q];
+          c[l]                 = L10[q];
+          e[l]                 = L11[q];
+          r[l]                 = rho_ratio[q];
+          st[l]                = states[q];
+        }
+    };
     for (unsigned int c0 = 0; c0 < n; c0 += chunk)
       {
         const unsigned int nc = std::min(chunk, n - c0);
         // done[k]: updated in lanes; tried[k]: the lanes did what the
         // elastic-first update does, the full update remains.
-        bool done[chunk], tried[chunk], unload[chunk];
+        bool         done[chunk], tried[chunk];
+        unsigned int flow[chunk], n_flow = 0; // the points in continued flow
         for (unsigned int k = 0; k < nc; ++k)
-          done[k] = tried[k] = unload[k] = false;
+          {
+            done[k] = tried[k] = false;
+            if (plastic_lanes && states[c0 + k]->eps_p_rate > 0.)
+              flow[n_flow++] = k;
+          }
         if (lanes)
           {
             // Elastic-first updates, four consecutive points at a time
@@ -1998,59 +2016,35 @@ namespace hybeam
                   }
               }
           }
-        if (plastic_lanes)
+        // Points in continued flow, four at a time (lanes for two or
+        // more); those found unloading then take the elastic solution in
+        // lanes.
+        unsigned int unload[chunk], n_unload = 0;
+        for (unsigned int j0 = 0; j0 + 1 < n_flow; j0 += n_lanes)
           {
-            // Points in continued flow, gathered four at a time (lanes for
-            // two or more).
-            // Lane l of a group gets point idx[l] (padded lanes repeat the first).
-            const auto gather = [&](const unsigned int *ix, const unsigned int m, double *a,
-                                    double *b, double *c, double *e, double *r,
-                                    MaterialPointState **st) {
-              for (unsigned int l = 0; l < n_lanes; ++l)
-                {
-                  const unsigned int q = c0 + ix[l < m ? l : 0];
-                  a[l]                 = L00[q];
-                  b[l]                 = L01[q];
-                  c[l]                 = L10[q];
-                  e[l]                 = L11[q];
-                  r[l]                 = rho_ratio[q];
-                  st[l]                = states[q];
-                }
-            };
-            unsigned int idx[chunk], n_flow = 0;
-            for (unsigned int k = 0; k < nc; ++k)
-              if (states[c0 + k]->eps_p_rate > 0.)
-                idx[n_flow++] = k;
-            for (unsigned int j0 = 0; j0 + 1 < n_flow; j0 += n_lanes)
+            const unsigned int  m = std::min(n_lanes, n_flow - j0);
+            alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+            MaterialPointState *st[n_lanes];
+            bool                ok[n_lanes] = {false, false, false, false}, unl[n_lanes];
+            gather(c0, flow + j0, m, a, b, c, e, r, st);
+            plane_stress_plastic_lanes(d, m, a, b, c, e, dt, r, st, ok, unl);
+            for (unsigned int l = 0; l < m; ++l)
               {
-                const unsigned int  m = std::min(n_lanes, n_flow - j0);
-                alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
-                MaterialPointState *st[n_lanes];
-                bool                ok[n_lanes] = {false, false, false, false}, unl[n_lanes];
-                gather(idx + j0, m, a, b, c, e, r, st);
-                plane_stress_plastic_lanes(d, m, a, b, c, e, dt, r, st, ok, unl);
-                for (unsigned int l = 0; l < m; ++l)
-                  {
-                    done[idx[j0 + l]]  = ok[l];
-                    unload[idx[j0 + l]] = unl[l];
-                  }
+                done[flow[j0 + l]] = ok[l];
+                if (unl[l])
+                  unload[n_unload++] = flow[j0 + l];
               }
-            // Those found unloading: the elastic solution in lanes.
-            unsigned int n_unl = 0;
-            for (unsigned int k = 0; k < nc; ++k)
-              if (unload[k])
-                idx[n_unl++] = k;
-            for (unsigned int j0 = 0; j0 + 1 < n_unl; j0 += n_lanes)
-              {
-                const unsigned int  m = std::min(n_lanes, n_unl - j0);
-                alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
-                MaterialPointState *st[n_lanes];
-                bool                ok[n_lanes] = {false, false, false, false};
-                gather(idx + j0, m, a, b, c, e, r, st);
-                plane_stress_elastic_lanes(d, m, a, b, c, e, dt, r, st, ok, true);
-                for (unsigned int l = 0; l < m; ++l)
-                  done[idx[j0 + l]] = ok[l];
-              }
+          }
+        for (unsigned int j0 = 0; j0 + 1 < n_unload; j0 += n_lanes)
+          {
+            const unsigned int  m = std::min(n_lanes, n_unload - j0);
+            alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+            MaterialPointState *st[n_lanes];
+            bool                ok[n_lanes] = {false, false, false, false};
+            gather(c0, unload + j0, m, a, b, c, e, r, st);
+            plane_stress_elastic_lanes(d, m, a, b, c, e, dt, r, st, ok, true);
+            for (unsigned int l = 0; l < m; ++l)
+              done[unload[j0 + l]] = ok[l];
           }
         for (unsigned int k = 0; k < nc; ++k)
           {
