@@ -804,8 +804,9 @@ namespace hybeam
               }
 
             // (b) The material update: in 2D all points of the cell in one
-            // call (its elastic-first updates run in SIMD lanes) when
-            // every point has J > 0; otherwise point by point below.
+            // call (its elastic-first and continued-flow updates run in
+            // SIMD lanes) when every point has J > 0; otherwise point by
+            // point below.
             bool batched = false;
             if constexpr (dim == 2)
               if (update_state)

@@ -1079,7 +1079,8 @@ namespace hybeam
     // so that V = ks m / rho is an area in 2D and sum V W = 1.
     team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       // The block's material updates are done together after the first
-      // pass (Material::update_points: elastic-first updates in SIMD lanes).
+      // pass (Material::update_points: elastic-first and continued-flow
+      // updates in SIMD lanes).
       alignas(64) double  bL[4][block_size], brr[block_size];
       MaterialPointState *bst[block_size];
       std::uint32_t       bidx[block_size];

@@ -655,8 +655,8 @@ TEST(Material, ElasticRangeOfAPlasticModelIsTheElasticUpdate)
 }
 
 // update_points() (several points in one call; in plane stress with a
-// plastic model and the linear EOS, the elastic-first updates run in SIMD
-// lanes) against update() at each point, for 1 to 9 points (full and
+// plastic model and the linear EOS, the elastic-first and continued-flow
+// updates run in SIMD lanes) against update() at each point, for 1 to 9 points (full and
 // padded lane groups) loaded so that some stay elastic, some yield, unload
 // and reload: every state field within 1e-12 of its scale after each step
 // (the lanes do the operations of the scalar update, but the compiler may

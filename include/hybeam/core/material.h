@@ -158,8 +158,9 @@ namespace hybeam
      * rho_ratio[q], and its state is states[q]. The same results as n calls
      * of update() (to round-off: the same operations, in another order of
      * the compiler's choosing); in plane stress with a plastic model and
-     * the linear EOS, the elastic-first updates run four points at a time in
-     * SIMD lanes (docs/theory_material.md §9).
+     * the linear EOS, the elastic-first updates and those of points in
+     * continued plastic flow run four points at a time in SIMD lanes
+     * (docs/theory_material.md §5, "Several points at once").
      */
     void
     update_points(const unsigned int        n,
