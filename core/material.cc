@@ -257,8 +257,9 @@ namespace hybeam
     // ----------------------------------------------------------- strength
 
     // (1 + u)^a for |u| < 1e-3: binomial series to u^4 (error < u^5 < 1e-15).
-    inline double
-    binomial_small(const double a, const double u)
+    template <typename T>
+    inline T
+    binomial_small(const double a, const T u)
     {
       return 1. + a * u * (1. + (a - 1.) * 0.5 * u * (1. + (a - 2.) * (1. / 3.) * u *
                                                              (1. + (a - 3.) * 0.25 * u)));
@@ -308,12 +309,13 @@ namespace hybeam
     // (Estrin's scheme: a short dependency chain). The first term left out
     // is |C(a, 10)| |u|^10 < |u|^10 / 10 < 6e-17 for 0 < a < 2 (|C(a, k)| <
     // a / k there).
-    inline double
-    binomial_mid(const Material::Data::Binomial &c, const double u)
+    template <typename T>
+    inline T
+    binomial_mid(const Material::Data::Binomial &c, const T u)
     {
-      const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
-      const double q0 = c[0] * u, q1 = c[1] + c[2] * u, q2 = c[3] + c[4] * u;
-      const double q3 = c[5] + c[6] * u, q4 = c[7] + c[8] * u;
+      const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
+      const T q0 = c[0] * u, q1 = c[1] + c[2] * u, q2 = c[3] + c[4] * u;
+      const T q3 = c[5] + c[6] * u, q4 = c[7] + c[8] * u;
       return (q0 + q1 * u2) + (q2 + q3 * u2) * u4 + q4 * u8;
     }
 
@@ -370,6 +372,14 @@ namespace hybeam
       return std::exp(a * std::log(x));
     }
 
+    // ln(1 + u) for |u| < 1e-3: the series to u^4 (error < u^5/5 < 2e-16).
+    template <typename T>
+    inline T
+    log1p_small(const T u)
+    {
+      return u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
+    }
+
     // ln(1 + u) for |u| < 0.1: 2 atanh(s), s = u/(2 + u) (|s| < 0.053), by
     // the series to s^11 (Estrin's scheme; relative error < s^12/13 < 4e-17).
     // For the plastic lanes, which have no libm ln: continued_log() there
@@ -395,7 +405,7 @@ namespace hybeam
           const double u = (x - x0) / x0;
           if (std::abs(u) < 1e-3)
             {
-              log_x0 += u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25)));
+              log_x0 += log1p_small(u);
               x0 = x;
               return log_x0;
             }
@@ -1536,9 +1546,10 @@ namespace hybeam
     // the thickness stretch by exp_pair_small()'s series, eps^n and T*^m by
     // power_from_u()'s series (|u| < 3e-2) from the cached pairs, ln(rate)
     // by continued_log()'s series (|u| < 1e-3) or log1p_mid() (|u| < 0.1,
-    // where the scalar update calls ln: the two agree to round-off). A lane whose point leaves these branches
-    // at any point (a libm call in the scalar update, a Newton that breaks
-    // off or does not converge, unloading) is dropped: ok[l] is false and
+    // where the scalar update calls ln: the two agree to round-off). A
+    // lane whose point leaves these branches at any point (a libm call in
+    // the scalar update, a Newton that breaks off or does not converge,
+    // unloading) is dropped: ok[l] is false and
     // the point is untouched, cache included; the caller runs the scalar
     // update for it. Lanes that converge earlier keep their values while
     // the others iterate. unloading[l]: dropped because the predictor
@@ -1589,7 +1600,7 @@ namespace hybeam
       };
       const double inv_dt = 1. / dt;
       const double G2dt = 2. * d.G * dt, G3 = 3. * d.G;
-      const Lanes  zero = to_lanes(in_lane) * 0.;
+      const Lanes  zero{};
 
       // bad: a lane that leaves the vectorised branches (or was never in)
       auto bad = ~(to_lanes(in_lane) > 0.);
@@ -1604,22 +1615,12 @@ namespace hybeam
       Lanes ce = to_lanes(c_eps), cen = to_lanes(c_epn), cts = to_lanes(c_ts), ctm = to_lanes(c_tsm);
       Lanes crate = to_lanes(c_rate), clog = to_lanes(c_lrate);
       Lanes pw0 = zero, inv_eps_n = zero;
-      const auto power_small = [](const double a, const Lanes u) { // binomial_small()
-        return 1. + a * u * (1. + (a - 1.) * 0.5 * u * (1. + (a - 2.) * (1. / 3.) * u *
-                                                           (1. + (a - 3.) * 0.25 * u)));
-      };
-      const auto power_mid = [](const Material::Data::Binomial &k, const Lanes u) { // binomial_mid()
-        const Lanes u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
-        const Lanes q0 = k[0] * u, q1 = k[1] + k[2] * u, q2 = k[3] + k[4] * u;
-        const Lanes q3 = k[5] + k[6] * u, q4 = k[7] + k[8] * u;
-        return (q0 + q1 * u2) + (q2 + q3 * u2) * u4 + q4 * u8;
-      };
       // power_from_u() on its series branches (|u| < 3e-2; the caller
       // marks the others bad)
       const auto power_from = [&](const double a, const Material::Data::Binomial &k, const Lanes u,
                                   const Lanes x0_pow_a) {
         const Lanes au = lanes_abs(u);
-        return au < 1e-3 ? x0_pow_a * power_small(a, u) : x0_pow_a + x0_pow_a * power_mid(k, u);
+        return au < 1e-3 ? x0_pow_a * binomial_small(a, u) : x0_pow_a + x0_pow_a * binomial_mid(k, u);
       };
       // power_and_inverse() with x0 > 0 and |u| < 1e-3 (else bad)
       const auto power_and_inv = [&](const double a, const Lanes x, const Lanes x0,
@@ -1628,7 +1629,7 @@ namespace hybeam
         const Lanes u  = (x - x0) * rx;
         bad |= need & (~(x0 > 0.) | ~(lanes_abs(u) < 1e-3));
         inv_x = rx * (1. - u * (1. - u * (1. - u * (1. - u))));
-        return x0_pow_a * power_small(a, u);
+        return x0_pow_a * binomial_small(a, u);
       };
       if (d.linear_static)
         pw0 = eps_n;
@@ -1640,7 +1641,7 @@ namespace hybeam
           cen = pw0;
         }
       Lanes Ts0 = zero, tm0 = zero, inv_Ts0 = zero, theta0 = zero + 1.;
-      auto  hot0 = Ts0 > 1.; // T*_n > 0
+      auto  hot0 = Ts0 > 0.; // T*_n > 0 (none without thermal softening)
       if (d.thermal_soften)
         {
           Ts0 = (T_n - d.T_ref) * d.inv_dT_melt;
@@ -1682,7 +1683,7 @@ namespace hybeam
       // plane_stress_newton()
       Lanes dzc = dzp + to_lanes(corr), x = guess;
       Lanes lambda_z = zero, rr3 = zero, Nxx = zero, Nyy = zero, Nzz = zero, Nxy = zero;
-      Lanes sig_tr = zero, dsy_out = zero, p = zero, dz = zero;
+      Lanes sig_tr = zero, p = zero, dz = zero;
       auto  done   = bad;
       // set_dz(): the trial state at dz (|dz dt| < 1e-3, else bad)
       const auto set_dz = [&](const Lanes z, const auto live) {
@@ -1747,8 +1748,8 @@ namespace hybeam
               const auto  fast = xr > 1.;
               const Lanes u    = (xr - crate) / crate;
               bad |= live & fast & (~(crate > 0.) | ~(lanes_abs(u) < 0.1));
-              const Lanes lg = lanes_abs(u) < 1e-3 ? clog + u * (1. - u * (0.5 - u * (1. / 3. - u * 0.25))) :
-                                                clog + log1p_mid(u);
+              const Lanes lg =
+                lanes_abs(u) < 1e-3 ? clog + log1p_small(u) : clog + log1p_mid(u);
               const auto  up = live & fast;
               clog           = up ? lg : clog;
               crate          = up ? xr : crate;
@@ -1786,12 +1787,11 @@ namespace hybeam
           scale_to(beta, live);
           const Lanes R1  = sig - G3 * x - sy;
           const Lanes R2  = Nzz - p;
-          const Lanes tol = 1e-13 * (lanes_abs(Nxx) + lanes_abs(Nyy) + lanes_abs(Nzz) + lanes_abs(Nxy) + lanes_abs(p) +
-                                     lanes_abs(p_n) + lanes_abs(Szz)) +
+          const Lanes tol = 1e-13 * (lanes_abs(Nxx) + lanes_abs(Nyy) + lanes_abs(Nzz) +
+                                     lanes_abs(Nxy) + lanes_abs(p) + lanes_abs(p_n) + lanes_abs(Szz)) +
                             p_roundoff;
           const auto conv = live & ~bad & (lanes_abs(R1) <= 1e-13 * sig) & (lanes_abs(R2) <= tol);
-          sig_tr  = conv ? sig : sig_tr;
-          dsy_out = conv ? dsy : dsy_out;
+          sig_tr = conv ? sig : sig_tr;
           done |= conv;
 
           const auto  go  = live & ~conv;
@@ -1813,8 +1813,7 @@ namespace hybeam
           bad |= quad & ~((x > 0.) & (G3 * x < sig2));
           const auto fin = quad & ~bad;
           scale_to(1. - G3 * x * inv_sig2, fin);
-          sig_tr  = fin ? sig2 : sig_tr;
-          dsy_out = fin ? dsy : dsy_out;
+          sig_tr = fin ? sig2 : sig_tr;
           done |= fin;
         }
       // Not converged in 30 iterations, or sigma_tr <= sigma_y0 (the
