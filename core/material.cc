@@ -1313,18 +1313,58 @@ namespace hybeam
     typedef double Lanes __attribute__((vector_size(4 * sizeof(double))));
     constexpr unsigned int n_lanes = 4;
 
+    // The callers fill x by four scalar stores just before: one 32-byte
+    // load of them would wait for the stores to retire (no store-to-load
+    // forwarding from several stores), so the lanes are loaded one by one
+    // (movsd, movhpd, vinsertf128). Measured: bench_material batched rows.
     __attribute__((always_inline)) inline Lanes
     to_lanes(const double *x)
     {
+#ifdef __AVX__
+      const __m128d lo = _mm_loadh_pd(_mm_load_sd(x), x + 1);
+      const __m128d hi = _mm_loadh_pd(_mm_load_sd(x + 2), x + 3);
+      return Lanes(_mm256_insertf128_pd(_mm256_castpd128_pd256(lo), hi, 1));
+#else
       Lanes v;
       __builtin_memcpy(&v, x, sizeof(v));
       return v;
+#endif
     }
 
     __attribute__((always_inline)) inline Lanes
     lanes_abs(const Lanes x)
     {
       return x < 0. ? -x : x;
+    }
+
+    // ln x in lanes, for 1 < x < inf (the JC rate, eps_dot* > 1; what the
+    // scalar update takes from libm), as fdlibm's log: x = 2^k (1 + f) with
+    // 1 + f in [1/sqrt 2, sqrt 2), s = f/(2 + f) (|s| < 0.1716),
+    // ln(1 + f) = 2 atanh(s) = f - (f^2/2 - s (f^2/2 + R)) with R =
+    // 2 s^2/3 + 2 s^4/5 + ... to s^20 (the first term left out is below
+    // 1e-19 of ln(1 + f)), and k ln 2 in two parts (k ln2_hi exact). f is
+    // exact and the rest a small correction: within about one ulp of
+    // libm's ln.
+    inline Lanes
+    lanes_log(const Lanes x)
+    {
+      typedef long long Ints __attribute__((vector_size(4 * sizeof(long long))));
+      const Ints bits = (Ints)x; // (a vector cast keeps the bits)
+      Ints       e    = (bits >> 52) - 1023;
+      const Ints mb   = (bits & 0x000fffffffffffffLL) | 0x3ff0000000000000LL;
+      Lanes      m    = (Lanes)mb;
+      const auto big  = m > 1.4142135623730951;
+      m               = big ? 0.5 * m : m;
+      e               = big ? e + 1 : e;
+      const Lanes k   = __builtin_convertvector(e, Lanes);
+      const Lanes f = m - 1., s = f / (2. + f), s2 = s * s, s4 = s2 * s2, s8 = s4 * s4;
+      const Lanes q0 = 2. / 3. + s2 * (2. / 5.), q1 = 2. / 7. + s2 * (2. / 9.);
+      const Lanes q2 = 2. / 11. + s2 * (2. / 13.), q3 = 2. / 15. + s2 * (2. / 17.);
+      const Lanes q4 = 2. / 19. + s2 * (2. / 21.);
+      const Lanes R    = s2 * ((q0 + q1 * s4) + (q2 + q3 * s4) * s8 + q4 * (s8 * s8));
+      const Lanes hfsq = 0.5 * f * f;
+      constexpr double ln2_hi = 6.93147180369123816490e-01, ln2_lo = 1.90821492927058770002e-10;
+      return k * ln2_hi - ((hfsq - (s * (hfsq + R) + k * ln2_lo)) - f);
     }
 
     // Up to four points of a plane-stress update, one per lane: the
@@ -1443,10 +1483,11 @@ namespace hybeam
     }
 
     // The plane-stress elastic-first update (linear EOS) of up to four points
-    // at once: the operations of update_point<plane_stress, true, true>() on
-    // the path it takes when the D_zz predictor needs no residual check
-    // (|dz dt| <= 1e-6, rr3 < 100; always so within one explicit step), one
-    // point per lane. A lane is written back only if its point stays
+    // at once: the operations of update_point<plane_stress, true, true>(),
+    // one point per lane: the D_zz predictor, without a residual check when
+    // |dz dt| <= 1e-6 and rr3 < 100, else the same Newton on sigma_zz = 0 as
+    // there while |dz dt| < 1e-3 (the series of exp_pair_small(); a lane
+    // beyond is dropped). A lane is written back only if its point stays
     // elastic; ok[l] says which were. The others are untouched but for the
     // yield-function cache (as after the scalar elastic-first update), and
     // the caller runs the full update for them. With in_flow, also points
@@ -1454,6 +1495,7 @@ namespace hybeam
     // unloading: the full update's elastic solution is this one.
     // (Its yield check is 1.5 S:S > sigma_y0^2 against sigma_eq > sigma_y0
     // there: the same but at round-off.)
+    template <bool iterate = false>
     void
     plane_stress_elastic_lanes(const Data &                     d,
                                const unsigned int               n,
@@ -1465,7 +1507,8 @@ namespace hybeam
                                const double *const              rho_ratio,
                                MaterialPointState *const *const st,
                                bool *const                      ok,
-                               const bool                       in_flow = false)
+                               const bool                       in_flow = false,
+                               bool *const                      slow    = nullptr)
     {
       const PointLanes P = load_lanes(n, L00, L01, L10, L11, dt, rho_ratio, st);
       alignas(32) double sy2[n_lanes];
@@ -1500,25 +1543,82 @@ namespace hybeam
       const Lanes c2     = -0.5 * rr3_0 * dt * dt * d.K;
       const Lanes inv_c1 = lambda_n * inv_dt / (d.G43 * lambda_n + d.K * rr);
       const Lanes dz1    = -(Szz - p0 - G2dt * Din / 3.) * inv_c1;
-      const Lanes dz     = dz1 - c2 * dz1 * dz1 * inv_c1;
+      Lanes       dz     = dz1 - c2 * dz1 * dz1 * inv_c1;
       const auto  fast   = (lanes_abs(dz * dt) <= 1e-6) & (rr3_0 < 100.);
 
-      // exp(+-dz dt) by the series of exp_pair_small() (|dz dt| <= 1e-6).
-      const Lanes x = dz * dt, x2 = x * x;
-      const Lanes E = 1. + x2 * (0.5 + x2 * (1. / 24.));
-      const Lanes O = x * (1. + x2 * (1. / 6.));
-      EndLanes    R;
-      R.dz               = dz;
-      R.lambda_z         = lambda_n * (E + O);
-      const Lanes rr3    = rr3_0 * (E - O);
-      const Lanes tr3    = (Dxx + Dyy + dz) * (1. / 3.);
-      R.Nxx              = Sxx + G2dt * (Dxx - tr3);
-      R.Nyy              = Syy + G2dt * (Dyy - tr3);
-      R.Nzz              = Szz + G2dt * (dz - tr3);
-      R.Nxy              = Sxy + G2dt * Dxy;
-      R.p                = d.K * (rr3 - 1.);
-      const Lanes SS     = R.Nxx * R.Nxx + R.Nyy * R.Nyy + R.Nzz * R.Nzz + 2. * R.Nxy * R.Nxy;
-      const auto  stays  = fast & ~(1.5 * SS > to_lanes(sy2)); // as the scalar check
+      // The state at dz (PlaneStress::set_dz(), update_pressure()): exp(+-dz
+      // dt) by the series of exp_pair_small() (|dz dt| < 1e-3).
+      EndLanes   R;
+      const auto state_at = [&](EndLanes &T, const Lanes z) {
+        const Lanes x = z * dt, x2 = x * x;
+        const Lanes E   = 1. + x2 * (0.5 + x2 * (1. / 24.));
+        const Lanes O   = x * (1. + x2 * (1. / 6.));
+        const Lanes tr3 = (Dxx + Dyy + z) * (1. / 3.);
+        T.dz            = z;
+        T.lambda_z      = lambda_n * (E + O);
+        T.Nxx           = Sxx + G2dt * (Dxx - tr3);
+        T.Nyy           = Syy + G2dt * (Dyy - tr3);
+        T.Nzz           = Szz + G2dt * (z - tr3);
+        T.Nxy           = Sxy + G2dt * Dxy;
+        T.p             = d.K * (rr3_0 * (E - O) - 1.);
+      };
+      state_at(R, dz);
+      // Else the residual iteration of update_point() (30 at most): in the
+      // instantiation with iterate, which the caller runs on the points this
+      // one returns as slow (a separate pass keeps the path of nearly every
+      // point as short as it was: the loop here cost 5% of it).
+      auto good = fast;
+      if constexpr (!iterate)
+        {
+          for (unsigned int l = 0; l < n_lanes; ++l)
+            slow[l] = ok[l] && fast[l] == 0;
+        }
+      else
+        {
+          auto live = ~fast & (lanes_abs(dz * dt) < 1e-3);
+          const double p_roundoff = 1e-15 * (d.K + d.G);
+#pragma GCC unroll 1
+          for (unsigned int it = 0; it < 30; ++it)
+            {
+              const Lanes r   = R.Nzz - R.p;
+              const Lanes tol = 1e-13 * (lanes_abs(R.Nxx) + lanes_abs(R.Nyy) + lanes_abs(R.Nzz) +
+                                         lanes_abs(R.Nxy) + lanes_abs(R.p) + lanes_abs(P.p_n) +
+                                         lanes_abs(Szz)) +
+                                p_roundoff;
+              const Lanes dn   = dz - r * inv_c1;
+              const auto  conv = live & ((lanes_abs(r) <= tol) | (dn == dz));
+              // A lane whose residual is within round-off of either stop
+              // (|r| = tol, or a step below ~4 ulp of dz) is dropped: the
+              // scalar update might stop one iterate earlier or later
+              // there, and that changes dz by up to tol/((K + 4G/3) dt).
+              // r's round-off: that of S_zz, and K times that of rho/rho0
+              // (an ulp, 2.2e-16, where the two round differently).
+              const Lanes amb    = 1e-14 * (lanes_abs(R.Nzz) + lanes_abs(R.p)) + 5e-16 * d.K;
+              const auto  unsure = live & ((lanes_abs(lanes_abs(r) - tol) <= amb) |
+                                          (~(lanes_abs(r) <= tol) &
+                                           (lanes_abs(r * inv_c1) <= 1e-15 * lanes_abs(dz))));
+              good |= conv & ~unsure;
+              live &= ~(conv | unsure);
+              dz = live ? dn : dz;
+              live &= lanes_abs(dz * dt) < 1e-3;
+              bool more = false;
+              for (unsigned int l = 0; l < n_lanes; ++l)
+                more = more || live[l] != 0;
+              if (!more)
+                break;
+              EndLanes T;
+              state_at(T, dz);
+              R.dz       = live ? T.dz : R.dz;
+              R.lambda_z = live ? T.lambda_z : R.lambda_z;
+              R.Nxx      = live ? T.Nxx : R.Nxx;
+              R.Nyy      = live ? T.Nyy : R.Nyy;
+              R.Nzz      = live ? T.Nzz : R.Nzz;
+              R.Nxy      = live ? T.Nxy : R.Nxy;
+              R.p        = live ? T.p : R.p;
+            }
+        }
+      const Lanes SS    = R.Nxx * R.Nxx + R.Nyy * R.Nyy + R.Nzz * R.Nzz + 2. * R.Nxy * R.Nxy;
+      const auto  stays = good & ~(1.5 * SS > to_lanes(sy2)); // as the scalar check
       R.finish(P, dt);
 
       for (unsigned int l = 0; l < n_lanes; ++l)
@@ -1556,7 +1656,8 @@ namespace hybeam
     // found the point unloading (the full update then takes the elastic
     // solution). Models: any strength but elastic and Cowper-Symonds (the
     // caller checks).
-    void
+    template <bool from_elastic = false>
+    __attribute__((always_inline)) inline void // (a call cost 9% in bench_material)
     plane_stress_plastic_lanes(const Data &                     d,
                                const unsigned int               n,
                                const double *const              L00,
@@ -1586,7 +1687,7 @@ namespace hybeam
           c_tsm[l]                    = s.cache.Ts_pow_m;
           c_rate[l]                   = s.cache.rate;
           c_lrate[l]                  = s.cache.log_rate;
-          in_lane[l]                  = l < n && s.eps_p_rate > 0. ? 1. : 0.;
+          in_lane[l]                  = l < n && (from_elastic || s.eps_p_rate > 0.) ? 1. : 0.;
         }
       const auto   vsqrt  = [](const Lanes x) { // correctly rounded, as std::sqrt
 #ifdef __AVX__
@@ -1668,6 +1769,7 @@ namespace hybeam
       const Lanes p0     = d.K * (rr3_0 - 1.);
       const Lanes Kt0    = d.K * rr3_0;
       Lanes       dzp;
+      if constexpr (!from_elastic)
       {
         const Lanes  cS  = Sxx * Sxx + Syy * Syy + Szz * Szz + 2. * Sxy * Sxy;
         const double G2  = 2. * d.G;
@@ -1680,11 +1782,8 @@ namespace hybeam
         bad |= ~(cS > 0.) | ~(SrD_in + Szz * dzp > 0.);
       }
 
-      // plane_stress_newton()
-      Lanes dzc = dzp + to_lanes(corr), x = guess;
       Lanes lambda_z = zero, rr3 = zero, Nxx = zero, Nyy = zero, Nzz = zero, Nxy = zero;
       Lanes sig_tr = zero, p = zero, dz = zero;
-      auto  done   = bad;
       // set_dz(): the trial state at dz (|dz dt| < 1e-3, else bad)
       const auto set_dz = [&](const Lanes z, const auto live) {
         const Lanes arg = z * dt, x2 = arg * arg;
@@ -1707,6 +1806,32 @@ namespace hybeam
         Nxy = live ? Nxy * beta : Nxy;
         p   = live ? d.K * (rr3 - 1.) : p;
       };
+
+      // plane_stress_newton(), from the predictor in continued flow; with
+      // from_elastic, from update_point()'s elastic solution (the predictor
+      // of the elastic lanes, |dz dt| <= 1e-6) above yield, with Delta =
+      // the last step's if it is a valid start, else (sigma_e -
+      // sigma_y0)/(3G): points that yield or that the predictor found
+      // unloading but are still above yield.
+      Lanes x = guess, dzc;
+      if constexpr (from_elastic)
+        {
+          for (unsigned int l = 0; l < n_lanes; ++l)
+            unloading[l] = false;
+          const Lanes c2     = -0.5 * rr3_0 * dt * dt * d.K;
+          const Lanes inv_c1 = lambda_n * inv_dt / (d.G43 * lambda_n + d.K * rr);
+          const Lanes dz1    = -(Szz - p0 - G2dt * Din / 3.) * inv_c1;
+          dzc                = dz1 - c2 * dz1 * dz1 * inv_c1;
+          bad |= ~((lanes_abs(dzc * dt) <= 1e-6) & (rr3_0 < 100.));
+          dzp = dzc;
+          set_dz(dzc, ~bad);
+          const Lanes sig_e = vsqrt(1.5 * (Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy));
+          bad |= ~(sig_e > sy0);
+          x = (x > 0.) & (G3 * x < sig_e) ? x : (sig_e - sy0) * (1. / G3);
+        }
+      else
+        dzc = dzp + to_lanes(corr);
+      auto done = bad;
 #pragma GCC unroll 1
       for (unsigned int it = 0; it < 30; ++it)
         {
@@ -1747,9 +1872,20 @@ namespace hybeam
               const Lanes xr   = x * inv_dt / d.eps_dot0;
               const auto  fast = xr > 1.;
               const Lanes u    = (xr - crate) / crate;
-              bad |= live & fast & (~(crate > 0.) | ~(lanes_abs(u) < 0.1));
-              const Lanes lg =
+              // continued_log(): from the last pair when |u| < 1e-3, else
+              // ln (log1p_mid() for |u| < 0.1, lanes_log() beyond)
+              const auto near = (crate > 0.) & (lanes_abs(u) < 0.1);
+              Lanes      lg =
                 lanes_abs(u) < 1e-3 ? clog + log1p_small(u) : clog + log1p_mid(u);
+              const auto far = live & fast & ~near;
+              bool       any_far = false;
+              for (unsigned int l = 0; l < n_lanes; ++l)
+                any_far = any_far || far[l] != 0;
+              if (any_far)
+                {
+                  bad |= far & ~(xr < std::numeric_limits<double>::max());
+                  lg = near ? lg : lanes_log(xr);
+                }
               const auto  up = live & fast;
               clog           = up ? lg : clog;
               crate          = up ? xr : crate;
@@ -1842,7 +1978,7 @@ namespace hybeam
           s.eps_p_rate               = Delta[l] * inv_dt;
           s.temperature              = T_new[l];
           s.w_p += dwp[l];
-          s.dzz_predictor_correction = dz[l] - dzp[l];
+          s.dzz_predictor_correction = from_elastic ? 0. : dz[l] - dzp[l]; // as update_point()
           s.cache.eps                = ce[l];
           s.cache.eps_pow_n          = cen[l];
           s.cache.Ts                 = cts[l];
@@ -1988,6 +2124,11 @@ namespace hybeam
             if (plastic_lanes && states[c0 + k]->eps_p_rate > 0.)
               flow[n_flow++] = k;
           }
+        // yielded: points whose elastic solution the lanes found above
+        // yield (they take the plastic lanes from it)
+        unsigned int yielded[chunk], n_yielded = 0;
+        // slow: points whose elastic D_zz needs the residual iteration
+        unsigned int slow[chunk], n_slow = 0;
         if (lanes)
           {
             // Elastic-first updates, four consecutive points at a time
@@ -2003,15 +2144,19 @@ namespace hybeam
                   continue;
                 const unsigned int  q0 = c0 + k0;
                 MaterialPointState *st[n_lanes];
-                bool                ok[n_lanes] = {false, false, false, false};
+                bool                ok[n_lanes] = {false, false, false, false}, sl[n_lanes];
                 for (unsigned int l = 0; l < n_lanes; ++l)
                   st[l] = states[q0 + (l < m ? l : 0)];
                 plane_stress_elastic_lanes(d, m, L00 + q0, L01 + q0, L10 + q0, L11 + q0, dt,
-                                           rho_ratio + q0, st, ok);
+                                           rho_ratio + q0, st, ok, false, sl);
                 for (unsigned int l = 0; l < m; ++l)
                   {
                     done[k0 + l]  = ok[l];
                     tried[k0 + l] = states[q0 + l]->eps_p_rate == 0.;
+                    if (sl[l])
+                      slow[n_slow++] = k0 + l;
+                    else if (plastic_lanes && tried[k0 + l] && !ok[l])
+                      yielded[n_yielded++] = k0 + l;
                   }
               }
           }
@@ -2039,11 +2184,43 @@ namespace hybeam
             const unsigned int  m = std::min(n_lanes, n_unload - j0);
             alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
             MaterialPointState *st[n_lanes];
-            bool                ok[n_lanes] = {false, false, false, false};
+            bool                ok[n_lanes] = {false, false, false, false}, sl[n_lanes];
             gather(c0, unload + j0, m, a, b, c, e, r, st);
-            plane_stress_elastic_lanes(d, m, a, b, c, e, dt, r, st, ok, true);
+            plane_stress_elastic_lanes(d, m, a, b, c, e, dt, r, st, ok, true, sl);
             for (unsigned int l = 0; l < m; ++l)
-              done[unload[j0 + l]] = ok[l];
+              {
+                done[unload[j0 + l]] = ok[l];
+                if (sl[l])
+                  slow[n_slow++] = unload[j0 + l];
+                else if (!ok[l])
+                  yielded[n_yielded++] = unload[j0 + l];
+              }
+          }
+        // The elastic solution with the residual iteration (elastic points,
+        // and points in flow found unloading: in_flow for all).
+        for (unsigned int j0 = 0; j0 + 1 < n_slow; j0 += n_lanes)
+          {
+            const unsigned int  m = std::min(n_lanes, n_slow - j0);
+            alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+            MaterialPointState *st[n_lanes];
+            bool                ok[n_lanes] = {false, false, false, false};
+            gather(c0, slow + j0, m, a, b, c, e, r, st);
+            plane_stress_elastic_lanes<true>(d, m, a, b, c, e, dt, r, st, ok, true);
+            for (unsigned int l = 0; l < m; ++l)
+              done[slow[j0 + l]] = ok[l];
+          }
+        // Points above yield after the elastic solution (onset of flow, or
+        // unloading but still above yield): the plastic lanes from it.
+        for (unsigned int j0 = 0; j0 + 1 < n_yielded; j0 += n_lanes)
+          {
+            const unsigned int  m = std::min(n_lanes, n_yielded - j0);
+            alignas(32) double  a[n_lanes], b[n_lanes], c[n_lanes], e[n_lanes], r[n_lanes];
+            MaterialPointState *st[n_lanes];
+            bool                ok[n_lanes] = {false, false, false, false}, unl[n_lanes];
+            gather(c0, yielded + j0, m, a, b, c, e, r, st);
+            plane_stress_plastic_lanes<true>(d, m, a, b, c, e, dt, r, st, ok, unl);
+            for (unsigned int l = 0; l < m; ++l)
+              done[yielded[j0 + l]] = ok[l];
           }
         for (unsigned int k = 0; k < nc; ++k)
           {

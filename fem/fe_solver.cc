@@ -610,29 +610,51 @@ namespace hybeam
     // its slot of cell_force and cell_result; the assembly below adds them
     // in cell order.
     AssertDimension(cell_force.size(), cells.size() * n_dofs);
-    const auto cell_range = [&](const std::size_t c_begin, const std::size_t c_end) {
-    alignas(64) double ue[n_dofs], ve[n_dofs];
-    alignas(64) double Gu[dim][dim][QS], Gv[dim][dim][QS], Pw[dim][dim][QS];
-    alignas(64) double Fi[dim][dim][QS], Lq[dim][dim][QS], Sw[dim][dim][QS], Jq[QS], Jmq[QS];
-    for (std::size_t c = c_begin; c < c_end; ++c)
+    // Cells go in groups of GC consecutive cells: (A) the kinematics of
+    // each cell of the group, (B) one material update for all their points
+    // (so that the SIMD lanes of update_points() are filled across cell
+    // boundaries), (C) the stresses and nodal forces of each cell. Threads
+    // take whole groups, so that the groups, and with them the results, do
+    // not depend on the number of threads. GC as measured in bench_fem (2D):
+    // 32 one-point cells (-15% per element-step against one), 4 cells of 9
+    // points (Q2 all plastic -7%); cells of 4 points measured faster alone.
+    constexpr unsigned int GC = dim != 2 ? 1u : n_qp == 1 ? 32u : n_qp == 9 ? 4u : 1u;
+    const std::size_t      n_groups = (cells.size() + GC - 1) / GC;
+    const auto group_range = [&](const std::size_t g_begin, const std::size_t g_end) {
+    alignas(64) double ueS[GC][n_dofs], veS[GC][n_dofs];
+    alignas(64) double GuS[GC][dim][dim][QS], GvS[GC][dim][dim][QS], Pw[dim][dim][QS];
+    alignas(64) double FiS[GC][dim][dim][QS], LqS[GC][dim][dim][QS], Sw[dim][dim][QS];
+    alignas(64) double JqS[GC][QS] = {}, JmqS[GC][QS] = {}; // {}: set in (A) before use
+    bool               batchedS[GC] = {};
+    for (std::size_t g = g_begin; g < g_end; ++g)
       {
+    const std::size_t c_first = g * GC, c_last = std::min<std::size_t>(c_first + GC, cells.size());
+    // (A) per cell
+    for (std::size_t c = c_first; c < c_last; ++c)
+      {
+        const unsigned int slot = c - c_first;
+        batchedS[slot]          = false;
         CellData &  cd  = cells[c];
         CellResult &res = cell_result[c];
         res             = CellResult();
         if (cd.eroded)
           continue;
         res.computed   = 1;
-        double *fe_loc = &cell_force[c * n_dofs];
-        double  visc_power = 0.;
+        double(&ue)[n_dofs] = ueS[slot];
+        double(&ve)[n_dofs] = veS[slot];
+        double(&Gu)[dim][dim][QS] = GuS[slot];
+        double(&Gv)[dim][dim][QS] = GvS[slot];
+        double(&Fi)[dim][dim][QS] = FiS[slot];
+        double(&Lq)[dim][dim][QS] = LqS[slot];
+        double(&Jq)[QS]  = JqS[slot];
+        double(&Jmq)[QS] = JmqS[slot];
         const unsigned int *dofs = &cell_dofs[c * n_dofs];
         const double *      gN   = &grad_N[c * n_dofs * QS];
-        const double *      wq   = &JxW[c * n_qp];
         for (unsigned int i = 0; i < n_dofs; ++i)
           {
             ue[i] = u_in.local_element(dofs[i]);
             ve[i] = v_in.local_element(dofs[i]);
           }
-        const Material &mat = cell_is_jaw[c] ? jaw_material : material;
 
         // Element length of the current configuration for the time step:
         // over the p^dim sub-cells spanned by the nodes (lexicographic
@@ -713,26 +735,7 @@ namespace hybeam
                 }
             }
 
-        bool   erode    = false;
-        double cell_int = 0., cell_plastic = 0.;
-        if (linear_elastic)
-          {
-            for (unsigned int q = n_qp; q < QS; ++q) // padded lanes
-              for (unsigned int i = 0; i < dim; ++i)
-                for (unsigned int j = 0; j < dim; ++j)
-                  Pw[i][j][q] = 0.;
-            for (unsigned int q = 0; q < n_qp; ++q)
-              {
-                double tr = 0.;
-                for (unsigned int i = 0; i < dim; ++i)
-                  tr += Gu[i][i][q];
-                for (unsigned int i = 0; i < dim; ++i)
-                  for (unsigned int j = 0; j < dim; ++j)
-                    Pw[i][j][q] =
-                      (G * (Gu[i][j][q] + Gu[j][i][q]) + (i == j ? lam * tr : 0.)) * wq[q];
-              }
-          }
-        else
+        if (!linear_elastic)
           {
             // (a) At all points at once (q innermost: SIMD lanes; the padded
             // lanes have F = I): F, the midpoint F_m = F - dt/2 Fdot, their
@@ -772,7 +775,6 @@ namespace hybeam
                     Fi[0][1][q] = -f01;
                     Fi[1][0][q] = -f10;
                     Fi[1][1][q] = f00;
-                    Sw[0][0][q] = Sw[0][1][q] = Sw[1][0][q] = Sw[1][1][q] = 0.;
                   }
               }
             else
@@ -799,31 +801,102 @@ namespace hybeam
                         l += Gv[i][k][q] * Fmi[k][j];
                       Lq[i][j][q] = l;
                       Fi[i][j][q] = Fiq[i][j];
-                      Sw[i][j][q] = 0.;
                     }
               }
 
-            // (b) The material update: in 2D all points of the cell in one
-            // call (its elastic-first and continued-flow updates run in
-            // SIMD lanes) when every point has J > 0; otherwise point by
-            // point below.
-            bool batched = false;
-            if constexpr (dim == 2)
-              if (update_state)
+          }
+      }
+
+    // (B) The material update: in 2D all points of the group's cells in
+    // one call per material (the elastic-first and continued-flow updates
+    // run in SIMD lanes), for each cell whose points all have J > 0; the
+    // other cells point by point in (C).
+    if constexpr (dim == 2)
+      if (update_state && !linear_elastic)
+        {
+          constexpr unsigned int NB = GC * n_qp;
+          alignas(64) double     b00[NB], b01[NB], b10[NB], b11[NB], brr[NB];
+          MaterialPointState *   bst[NB];
+          for (unsigned int jaw = 0; jaw < 2; ++jaw)
+            {
+              unsigned int nb = 0;
+              for (std::size_t c = c_first; c < c_last; ++c)
                 {
+                  const unsigned int slot = c - c_first;
+                  if (cells[c].eroded || (cell_is_jaw[c] ? 1u : 0u) != jaw)
+                    continue;
                   bool valid = true;
                   for (unsigned int q = 0; q < n_qp; ++q)
-                    valid = valid && Jq[q] > 0. && Jmq[q] > 0.;
-                  if (valid)
+                    valid = valid && JqS[slot][q] > 0. && JmqS[slot][q] > 0.;
+                  if (!valid)
+                    continue;
+                  batchedS[slot] = true;
+                  for (unsigned int q = 0; q < n_qp; ++q, ++nb)
                     {
-                      alignas(64) double rr[QS];
-                      for (unsigned int q = 0; q < n_qp; ++q)
-                        rr[q] = 1. / Jq[q];
-                      mat.update_points(n_qp, Lq[0][0], Lq[0][1], Lq[1][0], Lq[1][1], dt, rr,
-                                        cd.states.data());
-                      batched = true;
+                      b00[nb] = LqS[slot][0][0][q];
+                      b01[nb] = LqS[slot][0][1][q];
+                      b10[nb] = LqS[slot][1][0][q];
+                      b11[nb] = LqS[slot][1][1][q];
+                      brr[nb] = 1. / JqS[slot][q];
+                      bst[nb] = &cells[c].states[q];
                     }
                 }
+              if (nb > 0)
+                (jaw ? jaw_material : material)
+                  .update_points(nb, b00, b01, b10, b11, dt, brr, bst);
+            }
+        }
+
+    // (C) per cell
+    for (std::size_t c = c_first; c < c_last; ++c)
+      {
+        const unsigned int slot = c - c_first;
+        CellData &  cd  = cells[c];
+        CellResult &res = cell_result[c];
+        if (cd.eroded)
+          continue;
+        double *fe_loc = &cell_force[c * n_dofs];
+        double  visc_power = 0.;
+        const unsigned int *dofs = &cell_dofs[c * n_dofs];
+        const double *      gN   = &grad_N[c * n_dofs * QS];
+        const double *      wq   = &JxW[c * n_qp];
+        (void)dofs;
+        const Material &mat = cell_is_jaw[c] ? jaw_material : material;
+        double(&ue)[n_dofs] = ueS[slot];
+        double(&Gu)[dim][dim][QS] = GuS[slot];
+        double(&Fi)[dim][dim][QS] = FiS[slot];
+        double(&Lq)[dim][dim][QS] = LqS[slot];
+        double(&Jq)[QS]  = JqS[slot];
+        double(&Jmq)[QS] = JmqS[slot];
+        const bool batched = batchedS[slot];
+        (void)ue;
+        (void)Gu;
+
+        bool   erode    = false;
+        double cell_int = 0., cell_plastic = 0.;
+        if (linear_elastic)
+          {
+            for (unsigned int q = n_qp; q < QS; ++q) // padded lanes
+              for (unsigned int i = 0; i < dim; ++i)
+                for (unsigned int j = 0; j < dim; ++j)
+                  Pw[i][j][q] = 0.;
+            for (unsigned int q = 0; q < n_qp; ++q)
+              {
+                double tr = 0.;
+                for (unsigned int i = 0; i < dim; ++i)
+                  tr += Gu[i][i][q];
+                for (unsigned int i = 0; i < dim; ++i)
+                  for (unsigned int j = 0; j < dim; ++j)
+                    Pw[i][j][q] =
+                      (G * (Gu[i][j][q] + Gu[j][i][q]) + (i == j ? lam * tr : 0.)) * wq[q];
+              }
+          }
+        else
+          {
+            for (unsigned int i = 0; i < dim; ++i)
+              for (unsigned int j = 0; j < dim; ++j)
+                for (unsigned int q = 0; q < QS; ++q)
+                  Sw[i][j][q] = 0.;
             // Then point by point: w J3 sigma (bulk viscosity included)
             // into the lanes.
             for (unsigned int q = 0; q < n_qp; ++q)
@@ -1008,8 +1081,9 @@ namespace hybeam
               for (unsigned int i = 0; i < 2; ++i)
                 fe_loc[n * 2 + i] += hourglass_geometry[c].gamma[n] * Q_hg[i];
       }
+      }
     };
-    team.parallel_for(cells.size(), cell_range);
+    team.parallel_for(n_groups, group_range);
 
     // Assembly in cell order (the same sums for any number of threads).
     double sum_internal = 0., sum_plastic = 0., sum_hourglass = 0., visc_power = 0.;

@@ -691,7 +691,7 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
         std::vector<MaterialPointState>        a(n, m.initial_state()), b(n, m.initial_state());
         std::vector<std::array<double, 4>>     M(n);
         std::vector<double>                    phase(n), amp(n), rr(n, 1.), sw(n, 0.), se(n, 0.),
-          ss(n, 0.), sv(n, 0.);
+          ss(n, 0.), sv(n, 0.), sz(n, 0.);
         for (unsigned int q = 0; q < n; ++q)
           {
             for (double &x : M[q])
@@ -731,6 +731,11 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
                 // Scales: the largest so far (round-off accumulates over
                 // the history, and a tensor can pass through 0).
                 se[q] = std::max(se[q], 1e-6 + y.strain.norm());
+                // D_zz dt is resolved only to the round-off of rho/rho0 in
+                // the pressure of the sigma_zz = 0 residual (an ulp, 2.2e-16,
+                // where the lanes and the scalar update round it
+                // differently): allow two ulp of strain per step.
+                sz[q] += 4.4e-16;
                 ss[q]           = std::max(ss[q], 1. + y.S.norm() + std::abs(y.p));
                 const double sc = ss[q];
                 // p = K (rho/rho0 - 1): one ulp of rho/rho0 is K 1.1e-16
@@ -739,7 +744,7 @@ TEST(Material, UpdatePointsIsUpdateAtEachPoint)
                   for (unsigned int j = 0; j < 3; ++j)
                     {
                       ASSERT_NEAR(x.S[i][j], y.S[i][j], 1e-12 * sc) << where;
-                      ASSERT_NEAR(x.strain[i][j], y.strain[i][j], 1e-12 * se[q]) << where;
+                      ASSERT_NEAR(x.strain[i][j], y.strain[i][j], 1e-12 * se[q] + sz[q]) << where;
                     }
                 ASSERT_NEAR(x.p, y.p, 1e-12 * sc + pr) << where;
                 ASSERT_NEAR(x.eps_p, y.eps_p, 1e-12 * (se[q] + y.eps_p)) << where;
@@ -815,7 +820,9 @@ TEST(Material, UpdatePointsReportsAFailingPointAndUpdatesTheOthers)
       for (unsigned int i = 0; i < 3; ++i)
         for (unsigned int j = 0; j < 3; ++j)
           EXPECT_NEAR(a[q].S[i][j], b[q].S[i][j], 1e-12 * b[q].S.norm()) << q;
-      EXPECT_NEAR(a[q].p, b[q].p, 1e-12 * (1. + std::abs(b[q].p))) << q;
+      // and the pressure's one ulp of rho/rho0 (K 1.1e-16; as in
+      // UpdatePointsIsUpdateAtEachPoint)
+      EXPECT_NEAR(a[q].p, b[q].p, 1e-12 * (1. + std::abs(b[q].p)) + 1e-15 * m.bulk_modulus()) << q;
     }
   std::vector<MaterialPointState> c(n, m.initial_state());
   EXPECT_ANY_THROW(m.update_points(n, L[0], L[1], L[2], L[3], 1e-7, rr, c.data()));
