@@ -616,8 +616,9 @@ namespace hybeam
     // boundaries), (C) the stresses and nodal forces of each cell. Threads
     // take whole groups, so that the groups, and with them the results, do
     // not depend on the number of threads. GC as measured in bench_fem (2D):
-    // 32 one-point cells (-15% per element-step against one), 4 cells of 9
-    // points (Q2 all plastic -7%); cells of 4 points measured faster alone.
+    // 32 one-point cells (-13 to -20% per element-step against one), 4
+    // cells of 9 points (Q2 all plastic -6%); cells of 4 points measured
+    // faster alone.
     constexpr unsigned int GC = dim != 2 ? 1u : n_qp == 1 ? 32u : n_qp == 9 ? 4u : 1u;
     const std::size_t      n_groups = (cells.size() + GC - 1) / GC;
     const auto group_range = [&](const std::size_t g_begin, const std::size_t g_end) {
