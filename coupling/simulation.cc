@@ -907,7 +907,10 @@ namespace hybeam
                               " s; checkpoint written, continue with --restart " +
                               s.folder.path());
           }
-        double dt = dt_rule();
+        // The stable step (what the collapse check looks at: the last step,
+        // cut to end at T, can be far shorter without any trouble).
+        const double dt_stable = dt_rule();
+        double       dt        = dt_stable;
         if (s.time + dt > T - eps)
           dt = T - s.time;
         if (s.checks.inject_nan_at_step > 0 && s.step_number + 1 == s.checks.inject_nan_at_step)
@@ -917,7 +920,7 @@ namespace hybeam
         ++s.step_number;
         s.dt_last = dt;
         report = s.make_report();
-        s.check_faults(report, dt);
+        s.check_faults(report, dt_stable);
         s.peak_force      = std::max(s.peak_force, std::abs(s.model.striker.force[1]));
         s.peak_deflection = std::max(s.peak_deflection, -report.midspan_u[1]);
         if (s.time >= s.next_history - eps || s.time >= T - eps)

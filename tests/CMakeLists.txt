@@ -101,7 +101,7 @@ endforeach()
 set(_not_sanitize_label
   sph.test_sph_waves
   fem.cantilever fem.clamped_beam fem.jaw_clamp fem.notched_beam_failure fem.threads
-  fem.one_point_q1
+  fem.one_point_q1 fem.clamped_beam_perfectly_plastic
   coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes)
 get_property(_all_tests DIRECTORY PROPERTY TESTS)

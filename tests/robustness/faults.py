@@ -13,7 +13,8 @@ run with a NaN injected stops the same way, and so do the two FE faults on
 two MPI ranks (one checkpoint file per rank). Then the other faults, each
 from a real run: an inverted element, an FE node and an SPH particle outside
 the domain bounds, the energy balance error past its stop threshold (and the
-warning threshold alone, which warns once and goes on)."""
+warning threshold alone, which warns once and goes on). A last step cut short
+to end at run/end time is not a collapse."""
 import json
 import os
 import sys
@@ -137,4 +138,18 @@ log = open(os.path.join(folder, "log.txt")).read()
 check(p.returncode == 0 and log.count("warning: energy balance error") == 1 and
       "exceeds checks/energy error warning = 0.02" in log,
       f"{name}: exit {p.returncode}, {log.count('warning: energy balance error')} warning(s) in the log")
+# No false collapse: the last step, cut to end at run/end time, may be far
+# shorter than the stable step (here 3e-15 s after 200 steps of 1e-8 s, below
+# the collapse threshold of 0.001 x 1e-8 s); the run completes. (Before
+# session 13 this stopped with "time step collapsed"; seen in a clamped-beam
+# run that ended 1.2e-11 s after a step.)
+out = os.path.join(SCRATCH, "last_step_cut")
+p = subprocess.run([HYBEAM, BAR, "--output", out, "--overwrite", "--quiet",
+                    "--set", "run/maximum time step=1e-8", "--set", "run/end time=2.000000003e-6"],
+                   capture_output=True, text=True, timeout=600)
+check(p.returncode == 0, f"a last step cut to 3e-15 s to end at run/end time: exit code "
+                         f"{p.returncode} (expected 0) {p.stderr.strip()[:200]}")
+s = json.load(open(os.path.join(out, "bar_wave", "summary.json")))
+check(s["status"] == "completed" and s["steps"] == 201,
+      f"it completes: status {s['status']}, {s['steps']} steps (200 of 1e-8 s and the cut one)")
 finish()
