@@ -1823,7 +1823,6 @@ namespace hybeam
           const Lanes dz1    = -(Szz - p0 - G2dt * Din / 3.) * inv_c1;
           dzc                = dz1 - c2 * dz1 * dz1 * inv_c1;
           bad |= ~((lanes_abs(dzc * dt) <= 1e-6) & (rr3_0 < 100.));
-          dzp = dzc;
           set_dz(dzc, ~bad);
           const Lanes sig_e = vsqrt(1.5 * (Nxx * Nxx + Nyy * Nyy + Nzz * Nzz + 2. * Nxy * Nxy));
           bad |= ~(sig_e > sy0);

@@ -858,10 +858,8 @@ namespace hybeam
           continue;
         double *fe_loc = &cell_force[c * n_dofs];
         double  visc_power = 0.;
-        const unsigned int *dofs = &cell_dofs[c * n_dofs];
         const double *      gN   = &grad_N[c * n_dofs * QS];
         const double *      wq   = &JxW[c * n_qp];
-        (void)dofs;
         const Material &mat = cell_is_jaw[c] ? jaw_material : material;
         double(&ue)[n_dofs] = ueS[slot];
         double(&Gu)[dim][dim][QS] = GuS[slot];

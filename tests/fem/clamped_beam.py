@@ -17,33 +17,16 @@ H, V0 = CLAMPED_BEAM["H"], 8.0
 lo, hi = clamped_beam_band(V0, **CLAMPED_BEAM)
 
 
-def final_deflection(h):
-    """Permanent midspan deflection: the mean over the last quarter of the
-    run, after the striker has rebounded (the beam oscillates about it)."""
-    t, w = h["time"], h["midspan_uy"]
-    tail = [-x for tt, x in zip(t, w) if tt > 0.75 * t[-1]]
-    return sum(tail) / len(tail)
-
-
 results = {}
 for n in [2, 3, 4]:
     folder = run(case("fem_clamped_beam/clamped_beam.prm"),
                  f"fem/elements through thickness={n}", name=f"n{n}")
     h = history(folder)
-    results[n] = final_deflection(h)
+    results[n] = clamped_beam_final_deflection(h)
     print(f"{n} elements through the thickness: W_f/H = {results[n]/H:.4f}, "
           f"striker speed at the end {h['striker_vy'][-1]:+.3f} m/s")
     if n == 4:
-        check(0.85 * lo <= results[n] / H <= 1.15 * hi,
-              f"final deflection W_f/H = {results[n]/H:.3f} in [{0.85*lo:.2f}, {1.15*hi:.2f}] "
-              f"(rigid-plastic band {lo:.2f} .. {hi:.2f} widened by 15%)")
-        check(h["striker_vy"][-1] > 0, "the striker has rebounded by the end of the run")
-        Ein = h["input"][-1]
-        print(f"at the end: elastic energy {h['elastic'][-1]/Ein*100:.2f}% of the input, "
-              f"plastic {h['plastic'][-1]/Ein*100:.1f}%, striker kinetic "
-              f"{h['striker_kinetic'][-1]/Ein*100:.2f}%, beam kinetic {h['kinetic'][-1]/Ein*100:.2f}%")
-        err = max(abs(e) for e in h["balance_error"])
-        check(err < 0.01, f"energy balance error {err:.2e} < 1% of the input energy")
+        check_clamped_beam_run(h, results[n], lo, hi, H)
 change = abs(results[4] - results[3]) / results[4]
 check(change < 0.02, f"final deflection changes by {change*100:.2f}% from 3 to 4 elements "
                      f"through the thickness (< 2%); 2 -> 3: "

@@ -119,6 +119,32 @@ def clamped_beam_band(V0, sigma0, span, B, H, G):
     return f(M0), f(0.618 * M0)
 
 
+def clamped_beam_final_deflection(h):
+    """Permanent midspan deflection of a clamped-beam run: the mean over the
+    last quarter of the run, after the striker has rebounded (the beam
+    oscillates about it)."""
+    t, w = h["time"], h["midspan_uy"]
+    tail = [-x for tt, x in zip(t, w) if tt > 0.75 * t[-1]]
+    return sum(tail) / len(tail)
+
+
+def check_clamped_beam_run(h, wf, lo, hi, H):
+    """The checks of issue 4 on a clamped-beam run with final deflection wf:
+    W_f/H in the rigid-plastic band [lo, hi] widened by 15% each side, the
+    striker rebounded, the energy shares stated (elastic fraction), and the
+    energy balance error below 1% of the input."""
+    check(0.85 * lo <= wf / H <= 1.15 * hi,
+          f"final deflection W_f/H = {wf/H:.3f} in [{0.85*lo:.2f}, {1.15*hi:.2f}] "
+          f"(rigid-plastic band {lo:.2f} .. {hi:.2f} widened by 15%)")
+    check(h["striker_vy"][-1] > 0, "the striker has rebounded by the end of the run")
+    Ein = h["input"][-1]
+    print(f"at the end: elastic energy {h['elastic'][-1]/Ein*100:.2f}% of the input, "
+          f"plastic {h['plastic'][-1]/Ein*100:.1f}%, striker kinetic "
+          f"{h['striker_kinetic'][-1]/Ein*100:.2f}%, beam kinetic {h['kinetic'][-1]/Ein*100:.2f}%")
+    err = max(abs(e) for e in h["balance_error"])
+    check(err < 0.01, f"energy balance error {err:.2e} < 1% of the input energy")
+
+
 def crossing_time(t, y, level):
     """First time at which y crosses level (linear interpolation)."""
     for i in range(1, len(t)):
