@@ -82,6 +82,13 @@ if(HYBEAM_NATIVE AND NOT HYBEAM_SANITIZE)
   endif()
 endif()
 
+# Debug information. deal.II's Release flags (as Debian builds them) carry
+# -g, which costs 40% of the compile time of the heavy sources (fem/fe_solver.cc:
+# 161 s against 99 s with -g0 on the 2-core machine). Off: -g0 in Release.
+# The sanitizer build keeps line tables (-g1) for the stack traces of its
+# reports.
+option(HYBEAM_DEBUG_INFO "Keep the debug information (-g) of deal.II's flags in Release builds" OFF)
+
 # Project version and git hash for `hybeam --version`.
 execute_process(COMMAND git rev-parse --short=12 HEAD
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -102,11 +109,19 @@ function(hybeam_setup_target _target)
   if(HYBEAM_NATIVE AND NOT HYBEAM_SANITIZE AND HYBEAM_HAVE_MARCH_NATIVE)
     target_compile_options(${_target} PRIVATE -march=native)
   endif()
+  if(NOT HYBEAM_DEBUG_INFO AND NOT HYBEAM_SANITIZE AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    target_compile_options(${_target} PRIVATE -g0)
+  endif()
   if(HYBEAM_SANITIZE)
     # Undefined behaviour stops the program (as an ASan error does) instead of
     # printing a message and going on; scripts/test-sanitize runs the tests.
+    # -O1 -g1 without loop unrolling: the sanitized build compiles in less
+    # than half the time of deal.II's -O2 -g -funroll-all-loops
+    # (fem/fe_solver.cc: 165 s against 400 s) and keeps file and line in the
+    # reports (AddressSanitizer's documentation recommends -O1).
     target_compile_options(${_target} PRIVATE -fsanitize=address,undefined
-      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+      -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+      -O1 -g1 -fno-unroll-loops -fno-unroll-all-loops)
     target_link_options(${_target} PUBLIC -fsanitize=address,undefined)
   endif()
 endfunction()

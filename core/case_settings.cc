@@ -52,9 +52,9 @@ namespace hybeam
       prm::declare_positive(prm, "output interval", 1e-4, "s",
                             "Physical time between two ParaView outputs (the first "
                             "and the last state are always written).");
-      prm::declare_real(prm, "time step safety factor", 0.3, 1e-3, 1., "",
-                        "C in dt = C min(h/(c+|v|), l_e/c): Courant number of the "
-                        "one global time step.");
+      prm::declare_real(prm, "time step safety factor", 1., 1e-3, 1., "",
+                        "An extra factor on both step rules (fem/time step factor, "
+                        "sph/time step factor): dt = this x min(FE step, SPH step).");
       prm::declare_positive(prm, "maximum time step", 1., "s", "Upper limit on the time step.");
       prm::declare_real(prm, "minimum time step fraction", 1e-3, 0., 1., "",
                         "Stop the run (numerical fault) when the time step falls "

@@ -31,10 +31,12 @@ namespace hybeam
                         "x of the striker axis (0 = midspan).");
       prm::declare_real(prm, "gap", 0., 0., 1e3, "m",
                         "Initial gap between the nose and the struck face.");
-      prm::declare_real(prm, "penalty factor", 0.2, 1e-6, 0.23, "",
-                        "f in the contact stiffness k = f m (2/dt_crit)^2 of a "
-                        "point of mass m; f <= 0.23 keeps the stable time step "
-                        "within 10% of the contact-free one.");
+      prm::declare_real(prm, "penalty factor", 0.1, 1e-6, 0.23, "",
+                        "f in the contact stiffness k = f m (2/dt_crit)^2 of a point of "
+                        "mass m, dt_crit the stability limit of the body it touches: the "
+                        "contact raises the highest frequency by at most a factor "
+                        "sqrt(1 + f), so a step of F dt_crit stays stable while "
+                        "F^2 (1 + f) < 1 (F = 0.9: f < 0.23; F = 0.8, the FE default: f < 0.56).");
     }
     prm.leave_subsection();
   }

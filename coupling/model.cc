@@ -77,6 +77,28 @@ namespace hybeam
         // column localises strain (docs/theory_coupling.md).
         const double ext = geometry.x_max() - geometry.x_min();
         lattice_dx       = ext / std::max(1L, std::lround(ext / sph_params.dx));
+        if (hybrid_params.one_point_far_field && dim == 2)
+          {
+            // One-point Q1 segments on the nodes of the fem section's
+            // element (p elements for each element of degree p), at most
+            // 2 dx apart. On fewer nodes the one-point element samples the
+            // bending strain too far from the faces: a coarse flawless beam
+            // that tears at its supports with Q2 (or one-point Q1 on the
+            // same nodes) was punched instead (docs/user_guide.md).
+            auto              &mesh      = fe_params.mesh;
+            const unsigned int p         = fe_params.degree;
+            fe_params.degree             = 1;
+            fe_params.reduced_quadrature = true;
+            mesh.elements_through_thickness =
+              std::max<unsigned int>(p * mesh.elements_through_thickness,
+                                     std::ceil(H / (2. * sph_params.dx) - 1e-9));
+            if (mesh.fine_element_size > 0.)
+              mesh.fine_element_size = std::min(mesh.fine_element_size / p, 2. * sph_params.dx);
+            mesh.coarse_element_size = mesh.coarse_element_size / p;
+            info << "hybrid: far field of one-point Q1 elements, "
+                 << mesh.elements_through_thickness << " through the thickness "
+                 << "(hybrid/far field element)\n";
+          }
         for (const auto &w : windows)
           holes.push_back({w.x0 - 0.5 * lattice_dx, w.x1 + 0.5 * lattice_dx, -H, 2. * H});
         // Elements about 1-2 particle spacings in the overlap (docs/theory_coupling.md
@@ -172,7 +194,13 @@ namespace hybeam
     if (fe)
       {
         const double dt_nodal = fe->critical_time_step();
-        dt_contact            = std::min({dt_contact, dt_nodal, dt_power});
+        // The FE stability limit at the start: the power-iteration step
+        // where it was measured, else the element estimate.
+        const bool measured = std::isfinite(dt_power);
+        if (!measured)
+          dt_power = round6(dt_nodal);
+        fe_calibration = round6(dt_power / dt_nodal);
+        dt_contact     = std::min(dt_contact, dt_power);
         info << "FE mesh: " << fe->get_triangulation().n_global_active_cells() << " cells, "
              << fe->get_dof_handler().n_dofs() << " dofs, Q" << fe_params.degree
              << (!fe_params.reduced_quadrature ? "" :
@@ -181,12 +209,11 @@ namespace hybeam
                                          " (reduced quadrature)")
              << ", " << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << fe->n_threads()
              << " element-loop thread(s); mass " << fe->total_mass() << " kg\n"
-             << "FE time step: element estimate min(l_sub/c) = " << dt_nodal
-             << " s, power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power << " s\n";
-        fe_calibration = round6(std::min(1., dt_power / dt_nodal));
-        if (fe_calibration < 1.)
-          info << "note: the power-iteration limit is " << fe_calibration
-               << " of the element estimate; the FE time step estimate is scaled by it.\n";
+             << "FE time step: element estimate min(l_sub/c) = " << dt_nodal << " s, ";
+        if (measured)
+          info << "power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power << " s\n";
+        else
+          info << "no power iteration (fem/power iterations = 0)\n";
       }
     if (sph)
       info << "SPH: " << sph->n_particles() << " particles ("
@@ -200,7 +227,18 @@ namespace hybeam
     if (striker_body)
       striker_body->set_contact_time_step(dt_contact);
     set_time_step_scales();
-    info << "time step safety factor " << settings.time_step_safety_factor;
+    // The step rules, each body's own, and the global step, their minimum.
+    const double C = settings.time_step_safety_factor;
+    info << "time step:";
+    if (fe)
+      info << " FE " << fe->stable_time_step() << " s = " << C * fe_params.time_step_factor
+           << " x the FE limit " << dt_power << " s;";
+    if (sph)
+      info << " SPH " << sph->stable_time_step() << " s = " << C * sph_params.time_step_factor
+           << " x min h/(c+|v|);";
+    std::string  limiter;
+    const double dt0 = time_step(&limiter);
+    info << " global " << dt0 << " s (set by " << limiter << ")";
     setup_text = info.str();
     if (log)
       *log << setup_text << std::endl;
@@ -214,9 +252,9 @@ namespace hybeam
   {
     const double C = settings.time_step_safety_factor;
     if (fe)
-      fe->set_time_step_scale(C * fe_calibration);
+      fe->set_time_step_rule(C * fe_params.time_step_factor, fe_calibration, dt_power);
     if (sph)
-      sph->set_time_step_scale(C);
+      sph->set_time_step_scale(C * sph_params.time_step_factor);
   }
 
   template <int dim>

@@ -45,6 +45,16 @@ namespace hybeam
                         "Thickness of the overlap layer of slave particles on each side "
                         "of a window, in smoothing lengths; at least 2 (the pair reach "
                         "of the full-support mode).");
+      prm::declare_selection(prm, "far field element", "one-point Q1",
+                             {"one-point Q1", "fem section"},
+                             "Element of the FE segments in mode = hybrid. one-point Q1: "
+                             "the one-point Q1 element with hourglass control (2D; the "
+                             "fastest element that gives the hybrid's answers), on the "
+                             "nodes of the fem section's element (p elements along each "
+                             "edge of an element of degree p, the sizes divided by p), at "
+                             "most 2 particle spacings apart in the overlap; in 3D the "
+                             "fem section's element. fem section: the element the fem "
+                             "section sets, as in mode = fem.");
     }
     prm.leave_subsection();
   }
@@ -54,11 +64,12 @@ namespace hybeam
   {
     prm.enter_subsection("hybrid");
     {
-      windows            = prm.get("windows");
-      impact_half_length = prm.get_double("impact half length");
-      notch_windows      = prm.get_bool("notch windows");
-      notch_margin       = prm.get_double("notch margin");
-      overlap_factor     = prm.get_double("overlap thickness");
+      windows             = prm.get("windows");
+      impact_half_length  = prm.get_double("impact half length");
+      notch_windows       = prm.get_bool("notch windows");
+      notch_margin        = prm.get_double("notch margin");
+      overlap_factor      = prm.get_double("overlap thickness");
+      one_point_far_field = prm.get("far field element") == "one-point Q1";
     }
     prm.leave_subsection();
     HYBEAM_CHECK_INPUT(overlap_factor >= 2., "hybrid/overlap thickness = ", overlap_factor,

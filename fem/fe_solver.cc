@@ -54,9 +54,18 @@ namespace hybeam
                         "Threads of the element loop (0 = the cores shared among the MPI "
                         "ranks, and one thread below 64 cells per thread). Results do not "
                         "depend on it.");
-      prm.declare_entry("power iterations", "60", Patterns::Integer(0, 100000),
+      prm.declare_entry("power iterations", "300", Patterns::Integer(0, 100000),
                         "Power iterations for the largest eigenvalue of M^-1 K at the "
-                        "start (a check of the time step; 0 skips it).");
+                        "start: the measured stability limit 2/sqrt(lambda_max) of the FE "
+                        "step (0 skips it; the element estimate min(l/c) is then taken as "
+                        "the limit).");
+      prm::declare_real(prm, "time step factor", 0.8, 1e-3, 1., "",
+                        "The FE step is this factor times its stability limit: the "
+                        "power-iteration limit at the start, lowered through the run by "
+                        "the element estimate min(l/c) of the current configuration as "
+                        "elements distort. Explicit codes run at 0.8 to 0.9 (LS-DYNA: "
+                        "0.9); a necking perfectly plastic beam went unstable at 0.9 "
+                        "(docs/theory_fem.md).");
       MeshParameters::declare_parameters(prm);
     }
     prm.leave_subsection();
@@ -80,6 +89,7 @@ namespace hybeam
       linear_viscosity    = prm.get_double("linear bulk viscosity");
       quadratic_viscosity = prm.get_double("quadratic bulk viscosity");
       power_iterations    = prm.get_integer("power iterations");
+      time_step_factor    = prm.get_double("time step factor");
       threads             = prm.get_integer("threads");
       mesh.parse_parameters(prm);
     }
@@ -944,6 +954,7 @@ namespace hybeam
                           const double l = cell_length0[c] * std::sqrt(std::abs(J)) / p;
                           const double rho = mat.density() / J3;
                           const double qv = rho * l * (c2 * l * trD * trD - c1 * c_wave * trD);
+                          res.q_speed = std::max(res.q_speed, c1 * c_wave - c2 * l * trD);
                           visc_power += qv * (-trD) * J3 * w;
                           for (unsigned int i = 0; i < dim; ++i)
                             sigma[i][i] -= qv;
@@ -1090,7 +1101,9 @@ namespace hybeam
 
     // Assembly in cell order (the same sums for any number of threads).
     double sum_internal = 0., sum_plastic = 0., sum_hourglass = 0., visc_power = 0.;
-    double min_l2 = std::numeric_limits<double>::max(); // (element length)^2
+    // Stable step of the element: l / (Q + sqrt(Q^2 + c^2)) with the bulk
+    // viscosity speed Q (Belytschko, Liu and Moran 2000, sec. 6.4.4).
+    double min_dt = std::numeric_limits<double>::max();
     for (std::size_t c = 0; c < cells.size(); ++c)
       {
         const CellResult &res = cell_result[c];
@@ -1098,7 +1111,9 @@ namespace hybeam
           continue;
         const unsigned int *dofs = &cell_dofs[c * n_dofs];
         if (update_state)
-          min_l2 = std::min(min_l2, res.length2);
+          min_dt = std::min(min_dt, std::sqrt(res.length2) /
+                                      (res.q_speed +
+                                       std::sqrt(res.q_speed * res.q_speed + c_wave * c_wave)));
         visc_power += res.viscous_power;
         if (res.fault && fault_message.empty())
           {
@@ -1153,7 +1168,7 @@ namespace hybeam
         plastic_energy_local   = sum_plastic;
         hourglass_energy_local = sum_hourglass;
         viscous_work += visc_power * dt;
-        dt_critical = Utilities::MPI::min(std::sqrt(min_l2) / c_wave, comm);
+        dt_critical = Utilities::MPI::min(min_dt, comm);
       }
   }
 
@@ -1229,15 +1244,19 @@ namespace hybeam
       return std::numeric_limits<double>::infinity();
     // Power iteration on M^-1 K with the linear elastic stiffness of the
     // reference configuration; the Rayleigh quotient x.Kx / x.Mx converges
-    // to lambda_max from below. A deterministic start vector.
+    // to lambda_max from below. The start vector is a function of the
+    // node position and the component, not of the dof numbers, which depend
+    // on the partition: the same iterates on any number of ranks.
     auto   self = const_cast<FESolver<dim> *>(this);
     Vector x(u), y(u), zero(u);
-    zero             = 0.;
-    const auto &part = *u.get_partitioner();
+    zero = 0.;
     for (unsigned int i = 0; i < x.locally_owned_size(); ++i)
       {
-        const auto g       = part.local_to_global(i);
-        x.local_element(i) = std::sin(1.0 + 0.7 * g) + 0.1 * std::cos(3.1 * g);
+        const Point<dim> &X = node_X[i];
+        double            s = 1.0 + 0.7 * component_of_local[i];
+        for (unsigned int d = 0; d < dim; ++d)
+          s += (1.9e3 + 0.37e3 * d) * X[d];
+        x.local_element(i) = std::sin(s) + 0.1 * std::cos(3.1 * s);
       }
     for (const auto i : fixed_dofs)
       x.local_element(i) = 0.;

@@ -103,6 +103,10 @@ namespace hybeam
                         "kernel weight. Zero for every affine motion, so smooth fields feel "
                         "nothing; it removes the odd-even (zero-energy) modes of the "
                         "nearest-neighbour network. 0: off.");
+      prm::declare_real(prm, "time step factor", 0.3, 1e-3, 1., "",
+                        "Courant number C_sph of the SPH step rule dt = C_sph min h/(c_i + "
+                        "|v_i|) over the free particles (Monaghan's rule; 0.3 is the usual "
+                        "choice with artificial viscosity).");
       prm.declare_entry("wall stress", "true", Bool(),
                         "Whether the wall (fixed) particles of an SPH-only clamp carry "
                         "stress: true: their stress is updated like a material point held at "
@@ -179,6 +183,7 @@ namespace hybeam
       }
       correction_threshold = prm.get_double("correction threshold");
       hourglass_control    = prm.get_double("hourglass control");
+      time_step_factor     = prm.get_double("time step factor");
       wall_stress          = prm.get_bool("wall stress");
       prm.enter_subsection("springs");
       spring_damage    = prm.get("damage rule") == "mean" ? SpringDamage::mean : SpringDamage::max;

@@ -21,12 +21,19 @@ expect 2 "fewer than 2 particle layers" -- "$HYBEAM" check few_layers.prm --set 
 expect 2 "fewer than 2 particle layers" -- "$HYBEAM" few_layers.prm --set mode=sph --output out --quiet
 [[ ! -e out/few_layers ]] || fail "the refused run left out/few_layers"
 
-# The hybrid node-spacing rule (an overlap check of the model).
+# The hybrid node-spacing rule (an overlap check of the model), with the
+# fem section's element in the segments.
 expect 2 "the FE node spacing in the overlap" -- "$HYBEAM" check "$case_file" \
-  --set "fem/elements through thickness=1" --set "fem/degree=1"
+  --set "fem/elements through thickness=1" --set "fem/degree=1" \
+  --set "hybrid/far field element=fem section"
 expect 2 "the FE node spacing in the overlap" -- "$HYBEAM" "$case_file" --output out --quiet \
-  --set "fem/elements through thickness=1" --set "fem/degree=1"
+  --set "fem/elements through thickness=1" --set "fem/degree=1" \
+  --set "hybrid/far field element=fem section"
 [[ ! -e out/notched_beam ]] || fail "the refused hybrid run left out/notched_beam"
+# With the default one-point Q1 segments the element count is raised to
+# keep the node spacing at most 2 dx: H / (2 dx) = 8 mm / 1 mm = 8.
+expect 0 "far field of one-point Q1 elements, 8 through the thickness" -- "$HYBEAM" check \
+  "$case_file" --set "fem/elements through thickness=1"
 
 # A hybrid striker beyond the clamp end is blamed on the striker position.
 expect 2 "striker/position = 0.09 m puts the impact zone outside" -- "$HYBEAM" check "$case_file" \

@@ -4,11 +4,13 @@ energy balance error of the coupled model stays below 1% of the input
 energy up to crack initiation (the time of the first broken spring); the
 first broken spring lies at the notch root (within 1 mm of (0, 3 mm), the
 notch tip; reference: the geometry) and after crack initiation more springs
-break (the crack grows). The same case with one-point Q1 in the FE segments
-(fem/degree = 1, quadrature = reduced): the same crack at the notch, the
-final midspan deflection within 2% of the Q2 run (the SPH window and the
-striker are the same; the segments only have to carry the bending), energy
-balance below 1%."""
+break (the crack grows). The case runs with the default one-point Q1
+segments (hybrid/far field element); the same case with the fem section's
+Q2 segments (far field element = fem section) gives the same failure mode
+and first broken spring at the notch, the final midspan deflection within
+1% (measured 0.05%) and the first break within 2% (measured 0.9%) of the
+one-point run (the SPH window and the striker are the same; the segments
+only carry the bending), energy balance below 1%."""
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
 from hybeam_test import *
@@ -37,18 +39,21 @@ print(f"failure mode: {s['failure_mode']}; through crack {s['through_crack']}; "
 print(f"wall time {s['wall_time']:.1f} s, {s['steps']} steps, final energy balance error "
       f"{s['energy']['balance_error']:.2e}")
 
-f1 = run(case("notched_beam/notched_beam.prm"), "run/output interval=0.0001", "fem/degree=1",
-         "fem/quadrature=reduced", name="one_point_q1")
+f1 = run(case("notched_beam/notched_beam.prm"), "run/output interval=0.0001",
+         "hybrid/far field element=fem section", name="q2_segments")
 s1, h1 = summary(f1), history(f1)
-print(f"one-point Q1 segments: wall time {s1['wall_time']:.1f} s, {s1['steps']} steps, "
-      f"{s1['broken_springs']} broken springs, hourglass work {s1['energy']['hourglass']:.3g} J")
+print(f"Q2 segments: wall time {s1['wall_time']:.1f} s, {s1['steps']} steps, "
+      f"{s1['broken_springs']} broken springs; one-point Q1 segments: wall time "
+      f"{s['wall_time']:.1f} s, hourglass work {s['energy']['hourglass']:.3g} J")
 check(s1["failure_mode"] == s["failure_mode"],
-      f"one-point Q1 segments: failure mode '{s1['failure_mode']}' (Q2: '{s['failure_mode']}')")
+      f"Q2 segments: failure mode '{s1['failure_mode']}' (one-point Q1: '{s['failure_mode']}')")
 x, y = s1["first_broken_spring"]
 check(((x - 0.0) ** 2 + (y - 0.003) ** 2) ** 0.5 <= 0.001,
-      f"one-point Q1 segments: first broken spring at ({x:.4g}, {y:.4g}) m, at the notch tip")
-close(s1["final_midspan_deflection"], s["final_midspan_deflection"], 0.02,
-      "one-point Q1 segments: final midspan deflection [m]", "the Q2 run of this case")
+      f"Q2 segments: first broken spring at ({x:.4g}, {y:.4g}) m, at the notch tip")
+close(s["final_midspan_deflection"], s1["final_midspan_deflection"], 0.01,
+      "one-point Q1 segments: final midspan deflection [m]", "the Q2-segment run of this case")
+close(s["first_break_time"], s1["first_break_time"], 0.02,
+      "one-point Q1 segments: first break time [s]", "the Q2-segment run of this case")
 err = max(abs(e) for e in h1["balance_error"])
-check(err < 0.01, f"one-point Q1 segments: energy balance error {err:.2e} < 1% of the input")
+check(err < 0.01, f"Q2 segments: energy balance error {err:.2e} < 1% of the input")
 finish()

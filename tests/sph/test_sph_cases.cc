@@ -23,8 +23,9 @@ namespace
   using Solver = SPHSolver<2>;
   using Case   = sph_test::Case<2>;
 
-  /// The driver's loop with the case's striker (if enabled) and time step
-  /// factor; stops at a fault (checked by the caller). Returns the time reached.
+  /// The driver's loop with the case's striker (if enabled) and step rule
+  /// (run/time step safety factor x sph/time step factor); stops at a fault
+  /// (checked by the caller). Returns the time reached.
   double
   run(Solver                            &s,
       Case                              &cs,
@@ -33,7 +34,9 @@ namespace
       const std::function<bool(double)> &monitor = {})
   {
     return sph_test::run(s, cs.striker.enabled ? &cs.striker : nullptr, t_end,
-                         {cs.settings.time_step_safety_factor, max_steps, false}, monitor);
+                         {cs.settings.time_step_safety_factor * cs.sph.time_step_factor, max_steps,
+                          false},
+                         monitor);
   }
 
   // Reference: the case files must stay readable and runnable (they are
@@ -54,8 +57,9 @@ namespace
         EXPECT_EQ(s.fault(), "") << file;
         std::cout << "[case] " << file << ": " << s.n_particles() << " particles, " << s.n_springs()
                   << " springs, dt = "
-                  << cs.settings.time_step_safety_factor * s.critical_time_step() << " s"
-                  << std::endl;
+                  << cs.settings.time_step_safety_factor * cs.sph.time_step_factor *
+                       s.critical_time_step()
+                  << " s" << std::endl;
       }
   }
 

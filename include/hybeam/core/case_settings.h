@@ -34,7 +34,7 @@ namespace hybeam
     std::string name;                              ///< empty: take the case file name
     double      end_time                   = 1e-3; ///< [s]
     double      output_interval            = 1e-4; ///< [s]
-    double      time_step_safety_factor    = 0.3;  ///< C in dt = C min(l/c)
+    double      time_step_safety_factor    = 1.;   ///< extra factor on both step rules
     double      maximum_time_step          = 1.;   ///< [s]
     double      minimum_time_step_fraction = 1e-3; ///< stop if dt < this * dt0
     double      progress_interval          = 5.;   ///< wall-clock seconds

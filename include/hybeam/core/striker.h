@@ -37,7 +37,7 @@ namespace hybeam
     double      corner_radius  = 0.005; ///< r [m]
     double      height_extent  = 0.05;  ///< height of the outline above the nose [m]
     double      gap            = 0.;    ///< initial gap between nose and struck face [m]
-    double      penalty_factor = 0.2;   ///< f in k = f m (2/dt_crit)^2
+    double      penalty_factor = 0.1;   ///< f in k = f m (2/dt_crit)^2
     std::string nose           = "round";
 
     /// Current state: position of the nose tip (lowest point), velocity,

@@ -57,8 +57,9 @@ namespace hybeam
     }
 
     /// The global stable step: the smallest stable step of the bodies (FE:
-    /// C times the element estimate scaled by the power-iteration
-    /// calibration; SPH: C min h/(c+|v|); C = run/time step safety factor).
+    /// fem/time step factor times the element estimate scaled by the
+    /// power-iteration calibration; SPH: sph/time step factor times
+    /// min h/(c+|v|); both times run/time step safety factor).
     /// @p limiter: the name of the body that sets it ("fem" or "sph").
     double
     time_step(std::string *limiter = nullptr) const;
@@ -142,8 +143,9 @@ namespace hybeam
     double lattice_dx = 0.; ///< SPH lattice spacing along x (hybrid) [m]
 
     double dt_power = 0.; ///< FE power-iteration limit at t = 0 [s]
-    /// min(1, power-iteration step / element estimate) at t = 0: scales the
-    /// element estimate so it never exceeds the measured stability limit.
+    /// Power-iteration step / element estimate at t = 0 (1 without power
+    /// iterations): the element estimate times it is the FE stability
+    /// limit, measured at the start and following the element distortion.
     double fe_calibration = 1.;
 
   private:

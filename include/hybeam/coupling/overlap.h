@@ -37,6 +37,8 @@ namespace hybeam
     double notch_margin = 0.;
     /// Overlap thickness in smoothing lengths h (at least 2).
     double overlap_factor = 2.;
+    /// The FE segments are one-point Q1 (2D), not the fem section's element.
+    bool one_point_far_field = true;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

@@ -15,6 +15,7 @@
 #include <hybeam/core/thread_pool.h>
 #include <hybeam/fem/mesh.h>
 
+#include <algorithm>
 #include <array>
 #include <functional>
 #include <iosfwd>
@@ -53,8 +54,9 @@ namespace hybeam
       double erosion_damage      = 1.;
       double linear_viscosity    = 0.06;
       double quadratic_viscosity = 1.2;
-      unsigned int   power_iterations = 60;
-      unsigned int   threads          = 0; ///< element-loop threads; 0: cores / MPI ranks
+      unsigned int   power_iterations = 300;
+      double         time_step_factor = 0.8; ///< dt = factor x the measured stability limit
+      unsigned int   threads          = 0;   ///< element-loop threads; 0: cores / MPI ranks
       MeshParameters mesh;
 
       static void
@@ -104,18 +106,25 @@ namespace hybeam
     {
       return dt_critical;
     }
-    /// The factor stable_time_step() applies to critical_time_step(): the
-    /// safety factor times the power-iteration calibration (set by the model).
+    /// The FE step rule (set by the model): stable_time_step() is @p factor
+    /// x min(@p calibration x critical_time_step(), @p limit), @p limit the
+    /// stability limit measured at the start and @p calibration the ratio of
+    /// that limit to the element estimate at the start. The estimate lowers
+    /// the step as elements distort; it never raises it above the measured
+    /// limit (in stretched plastic elements it grows while the true limit
+    /// does not: docs/theory_fem.md).
     void
-    set_time_step_scale(const double scale)
+    set_time_step_rule(const double factor, const double calibration, const double limit)
     {
-      time_step_scale = scale;
+      time_step_scale       = factor;
+      time_step_calibration = calibration;
+      time_step_limit       = limit;
     }
-    /// time step scale x critical_time_step() [s].
+    /// The FE step of the rule above [s].
     double
     stable_time_step() const override
     {
-      return time_step_scale * dt_critical;
+      return time_step_scale * std::min(time_step_calibration * dt_critical, time_step_limit);
     }
     /// 2 / sqrt(lambda_max(M^-1 K)) from power iteration on the elastic
     /// stiffness in the reference configuration.
@@ -383,10 +392,13 @@ namespace hybeam
     // not depend on the thread count.
     struct CellResult
     {
-      double        internal = 0., plastic = 0., viscous_power = 0.;
-      double        hourglass = 0.; ///< work of the hourglass forces (booked as viscous)
-      double        length2   = 0.; ///< (element length)^2 of this step
-      double        fault_J   = 0.; ///< J at the first failed point
+      double internal = 0., plastic = 0., viscous_power = 0.;
+      double hourglass = 0.; ///< work of the hourglass forces (booked as viscous)
+      double length2   = 0.; ///< (element length)^2 of this step
+      /// Largest bulk-viscosity speed c1 c + c2 l |tr D| of its points in
+      /// compression (0 in tension) [m/s]: lowers the stable step.
+      double        q_speed  = 0.;
+      double        fault_J  = 0.; ///< J at the first failed point
       unsigned char computed = 0, erode = 0, fault = 0;
     };
     ThreadTeam                team;
@@ -410,8 +422,10 @@ namespace hybeam
     double plastic_energy_local   = 0.;
     double hourglass_energy_local = 0.; ///< work of the hourglass forces, intact local cells
 
-    double                              dt_critical     = 0.;
-    double                              time_step_scale = 1.;
+    double                              dt_critical           = 0.;
+    double                              time_step_scale       = 1.;
+    double                              time_step_calibration = 1.;
+    double                              time_step_limit = std::numeric_limits<double>::infinity();
     double                              viscous_work    = 0.;
     double                              eroded_energy   = 0.;
     double                              external_work   = 0.;

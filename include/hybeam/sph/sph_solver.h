@@ -99,6 +99,7 @@ namespace hybeam
       GradientCorrection gradient_correction        = GradientCorrection::quadratic_surface;
       double       correction_threshold = 0.05; ///< relative eigenvalue cut of the pseudo-inverse
       double       hourglass_control    = 0.1;  ///< c_hg; 0: off
+      double       time_step_factor     = 0.3;  ///< Courant number of the SPH step rule
       bool         wall_stress          = true; ///< update the stress of wall particles (v = 0)
       SpringDamage spring_damage        = SpringDamage::mean;
       double       softening_window     = 0.; ///< 0: brittle break at critical damage
