@@ -117,6 +117,20 @@ namespace hybeam
         return o;
       }
 
+      // --max-end-time T [s]: 0 (absent) means the default, 4 x run/end time.
+      double
+      max_end_time_from(const Arguments &a, const std::string &command)
+      {
+        if (!a.has("--max-end-time"))
+          return 0.;
+        const double t = a.number("--max-end-time", 0.);
+        HYBEAM_CHECK_INPUT(t > 0 && std::isfinite(t), command, ": --max-end-time = '",
+                           a.value("--max-end-time"),
+                           "' is not allowed; give a time in seconds > 0 (at least run/end "
+                           "time).");
+        return t;
+      }
+
       studies::BallisticLimitOptions
       ballistic_options_from(const Arguments &a, const std::string &command)
       {
@@ -142,13 +156,16 @@ namespace hybeam
       command_ballistic_limit(const std::vector<std::string> &args)
       {
         const std::string name = "hybeam ballistic-limit";
-        const Arguments   a(
-            args,
-            with_study_options(
-              {{"--min", true}, {"--max", true}, {"--tol", true}, {"--criterion", true}}),
-            name);
-        const auto o = study_options_from(a, name);
-        const auto b = ballistic_options_from(a, name);
+        const Arguments   a(args,
+                            with_study_options({{"--min", true},
+                                                {"--max", true},
+                                                {"--tol", true},
+                                                {"--criterion", true},
+                                                {"--max-end-time", true}}),
+                            name);
+        auto              o = study_options_from(a, name);
+        o.max_end_time      = max_end_time_from(a, name);
+        const auto b        = ballistic_options_from(a, name);
         return studies::run_ballistic_limit(o, b, std::cout);
       }
 
@@ -162,9 +179,11 @@ namespace hybeam
                                                 {"--min", true},
                                                 {"--max", true},
                                                 {"--tol", true},
-                                                {"--criterion", true}}),
+                                                {"--criterion", true},
+                                                {"--max-end-time", true}}),
                             name);
-        const auto        o = study_options_from(a, name);
+        auto              o = study_options_from(a, name);
+        o.max_end_time      = max_end_time_from(a, name);
         std::vector<std::pair<std::string, std::vector<std::string>>> vary;
         for (const auto &text : a.values("--vary"))
           {
@@ -238,7 +257,8 @@ namespace hybeam
          &command_material},
         {"ballistic-limit",
          "hybeam ballistic-limit CASE.prm --min V --max V --tol V [--criterion "
-         "through-crack|perforation] [--jobs N] [--output DIR] [--set ...] [--rerun]",
+         "through-crack|perforation] [--max-end-time T] [--jobs N] [--output DIR] [--set ...] "
+         "[--rerun]",
          "search the critical striker velocity (m/s) between --min (holds) and --max "
          "(fails) to within --tol, running --jobs cases at once (default: all cores) in "
          "DIR/<case>-ballistic-limit/v_<V>/; completed velocities are not rerun; writes "
@@ -246,8 +266,8 @@ namespace hybeam
          &command_ballistic_limit},
         {"sweep",
          "hybeam sweep CASE.prm --vary section/entry=v1,v2,... [--vary ...] "
-         "[--ballistic-limit --min V --max V --tol V [--criterion ...]] [--jobs N] "
-         "[--output DIR] [--set ...] [--rerun]",
+         "[--ballistic-limit --min V --max V --tol V [--criterion ...]] [--max-end-time T] "
+         "[--jobs N] [--output DIR] [--set ...] [--rerun]",
          "run the cross product of the --vary values (a key may be shortened to a unique "
          "ending, e.g. notch/depth), each point in DIR/<case>-sweep/<point>/, optionally a "
          "ballistic-limit search per point; writes sweep.csv and PNG plots",

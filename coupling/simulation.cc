@@ -6,6 +6,7 @@
 #include <hybeam/core/initial_velocity.h>
 #include <hybeam/core/parameters.h>
 #include <hybeam/coupling/failure.h>
+#include <hybeam/coupling/impact.h>
 #include <hybeam/coupling/model.h>
 #include <hybeam/coupling/simulation.h>
 #include <hybeam/coupling/sph_views.h>
@@ -88,6 +89,13 @@ namespace hybeam
                         "output): a numerical fault writes the last copy, the last good "
                         "state, to the ParaView series and the checkpoint. 0: copies at "
                         "the outputs only. A copy costs about as much as a step.");
+      prm::declare_real(prm, "impact end kinetic fraction", 0.1, 0., 1., "",
+                        "The impact counts as finished (summary.json impact/finished; "
+                        "the studies count a run that did not fail as holding only then) "
+                        "when the striker has rebounded and the beam's kinetic energy has "
+                        "decayed to at most this fraction of its peak, or the striker moves "
+                        "with the beam and the kinetic energy of beam and striker is at most "
+                        "this fraction of the beam's peak (docs/studies.md).");
       prm.declare_entry("inject nan at step", "0", Patterns::Integer(0),
                         "Test only: put a NaN into the velocity field at this step "
                         "(0 = never).");
@@ -103,12 +111,13 @@ namespace hybeam
   {
     prm.enter_subsection("checks");
     {
-      energy_error_warning = prm.get_double("energy error warning");
-      energy_error_stop    = prm.get_double("energy error stop");
-      domain_margin        = prm.get_double("domain margin");
-      inject_nan_at_step   = prm.get_integer("inject nan at step");
-      collapse_dt_at_step  = prm.get_integer("collapse time step at step");
-      good_state_interval  = prm.get_integer("good state interval");
+      energy_error_warning        = prm.get_double("energy error warning");
+      energy_error_stop           = prm.get_double("energy error stop");
+      domain_margin               = prm.get_double("domain margin");
+      inject_nan_at_step          = prm.get_integer("inject nan at step");
+      collapse_dt_at_step         = prm.get_integer("collapse time step at step");
+      good_state_interval         = prm.get_integer("good state interval");
+      impact_end_kinetic_fraction = prm.get_double("impact end kinetic fraction");
     }
     prm.leave_subsection();
     HYBEAM_CHECK_INPUT(energy_error_stop >= energy_error_warning,
@@ -172,6 +181,12 @@ namespace hybeam
     check_faults(const StepReport &r, double dt);
     void
     write_summary(const std::string &status, const std::string &message);
+    /// The peak of the beam's kinetic energy (the impact rule's reference).
+    void
+    track_impact(const StepReport &r);
+    /// What impact_state() judges (collective: probes the beam).
+    ImpactEvidence
+    impact_evidence(const StepReport &r);
     void
     write_checkpoint(const std::string *state = nullptr);
     void
@@ -218,7 +233,8 @@ namespace hybeam
     double       max_input     = 0.;
     bool         warned_energy = false;
     double       peak_force = 0., peak_deflection = 0.;
-    Point<dim>   domain_lo, domain_hi; ///< bounds of the FE nodes (checks/domain margin)
+    double       beam_kinetic_peak = 0.; ///< [J] track_impact()
+    Point<dim>   domain_lo, domain_hi;   ///< bounds of the FE nodes (checks/domain margin)
     std::chrono::steady_clock::time_point start_wall, last_progress, last_bar;
   };
 
@@ -702,10 +718,11 @@ namespace hybeam
         add_failed_points(evidence, broken, model.sph_params.dx);
         add_failed_points(evidence, separated, model.sph_params.dx);
       }
-    evidence.beam_bottom_y        = r.midspan_u[1];
-    const FailureReport failure   = classify_failure(model.geometry, model.striker, evidence);
-    const double        hourglass = model.fe ? model.fe->hourglass_energy() : 0.; // collective
-    const double        wall =
+    evidence.beam_bottom_y         = r.midspan_u[1];
+    const FailureReport  failure   = classify_failure(model.geometry, model.striker, evidence);
+    const double         hourglass = model.fe ? model.fe->hourglass_energy() : 0.; // collective
+    const ImpactEvidence impact    = impact_evidence(r);                           // collective
+    const double         wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
     if (!is_root)
       return;
@@ -736,16 +753,53 @@ namespace hybeam
     j["fe_cells"]      = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
     j["eroded_region"] = region_json(eroded);
     add_failure_summary(j, failure);
+    j["impact"]           = impact_summary_json(impact, impact_state(impact));
     j["energy_partition"] = energy_partition_json(r, zones, zw);
     j["energy"] = energy_json(r, hourglass, model.coupling ? model.coupling->interface_work() : 0.);
     write_json_atomically(folder.file("summary.json"), j);
   }
 
+  template <int dim>
+  void
+  Simulation<dim>::Impl::track_impact(const StepReport &r)
+  {
+    beam_kinetic_peak = std::max(beam_kinetic_peak, r.fe.kinetic + r.sph.kinetic);
+  }
+
+  template <int dim>
+  ImpactEvidence
+  Simulation<dim>::Impl::impact_evidence(const StepReport &r)
+  {
+    ImpactEvidence e;
+    e.striker              = model.striker.enabled;
+    e.beam_kinetic         = r.fe.kinetic + r.sph.kinetic;
+    e.beam_kinetic_peak    = beam_kinetic_peak;
+    e.striker_kinetic      = r.striker_kinetic;
+    e.kinetic_fraction_max = checks.impact_end_kinetic_fraction;
+    if (!e.striker)
+      return e;
+    e.striker_initial_speed = model.striker.initial_speed;
+    e.striker_vy            = model.striker.velocity[1];
+    // The struck face under the nose (a lower point if a notch takes it away).
+    const auto  &g = model.geometry;
+    const double x = model.striker.x0;
+    for (const double y : {g.height(), 0.5 * g.height(), 0.})
+      if (g.inside(x, y))
+        {
+          const auto p = model.probe(Point<3>(x, y, 0.5 * g.breadth));
+          if (p.found)
+            e.beam_vy = p.v[1];
+          break;
+        }
+    return e;
+  }
+
   // "HyBeam0" and the format digit: 2 when MaterialPointState gained the
   // yield-function cache, 3 when the FE part gained the hourglass states of
   // one-point Q1, 4 since the model writes its bodies in turn (FE, SPH,
-  // striker) and then the coupling.
-  constexpr std::uint64_t checkpoint_magic = 0x48794265616d3034ULL; // "HyBeam04"
+  // striker) and then the coupling, 5 with the beam's peak kinetic energy
+  // (the impact rule).
+  constexpr std::uint64_t checkpoint_magic = 0x48794265616d3035ULL; // "HyBeam05"
 
   // Checkpoint: one binary file per rank, written to a temporary name and
   // renamed, then meta.txt (step, time, ranks) written the same way by rank
@@ -755,7 +809,7 @@ namespace hybeam
   Simulation<dim>::Impl::save_state(std::ostream &out) const
   {
     for (const double x : {time, dt_last, dt_initial, next_output, next_history, max_input,
-                           peak_force, peak_deflection})
+                           peak_force, peak_deflection, beam_kinetic_peak})
       put(out, x);
     put(out, warned_energy);
     model.save(out);
@@ -766,7 +820,7 @@ namespace hybeam
   Simulation<dim>::Impl::load_state(std::istream &in)
   {
     for (double *x : {&time, &dt_last, &dt_initial, &next_output, &next_history, &max_input,
-                      &peak_force, &peak_deflection})
+                      &peak_force, &peak_deflection, &beam_kinetic_peak})
       get(in, *x);
     get(in, warned_energy);
     model.load(in);
@@ -902,6 +956,7 @@ namespace hybeam
               << " steps to t = " << T << " s" << std::endl;
         s.write_output();
         s.write_history_row();
+        s.track_impact(s.make_report());
         s.next_output  = s.settings.output_interval;
         s.next_history = s.output.history_interval;
       }
@@ -957,6 +1012,7 @@ namespace hybeam
           TimerOutput::Scope t(timer, "energies and checks");
           report = s.make_report();
           s.check_faults(report, dt_stable);
+          s.track_impact(report);
         }
         s.peak_force      = std::max(s.peak_force, std::abs(s.model.striker.force[1]));
         s.peak_deflection = std::max(s.peak_deflection, -report.midspan_u[1]);

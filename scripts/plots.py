@@ -234,6 +234,7 @@ def ballistic_limit(table, result_file, out):
                     else ("final_midspan_deflection [m]", "final midspan deflection [mm]"))
     styles = {"holds": ("o", "tab:blue", "holds"),
               "fails": ("s", "tab:red", f"fails ({result['criterion']})"),
+              "unfinished": ("d", "tab:gray", "impact not finished by --max-end-time"),
               "error": ("x", "black", "run did not complete")}
     for outcome, (marker, colour, label) in styles.items():
         pts = [(number(r["velocity [m/s]"]), number(r[ykey])) for r in rows if r["outcome"] == outcome]

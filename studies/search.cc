@@ -90,17 +90,24 @@ namespace hybeam
     void
     BracketSearch::update()
     {
-      if (finished())
+      // From all known results, whatever the order they came in (a run
+      // that did not complete may lie outside the bracket that later
+      // results give). Converged stays converged (next() may decide it).
+      if (current == State::converged)
         return;
+      lo             = v_min;
+      hi             = v_max;
+      bad_v          = std::numeric_limits<double>::quiet_NaN();
       const Point *a = find(v_min), *b = find(v_max);
       if (!a || !b)
         return; // still at the ends
-      if (a->result == Result::error || b->result == Result::error)
-        {
-          current = State::error;
-          bad_v   = a->result == Result::error ? a->v : b->v;
-          return;
-        }
+      for (const Point *end : {a, b})
+        if (end->result == Result::error || end->result == Result::unfinished)
+          {
+            current = end->result == Result::error ? State::error : State::unfinished;
+            bad_v   = end->v;
+            return;
+          }
       if (a->result == Result::fails)
         {
           current = State::fails_at_min;
@@ -114,8 +121,9 @@ namespace hybeam
       current = State::searching;
       // Narrow with every known result inside the bracket: the lowest
       // failing one is the new high, the highest holding one below it the
-      // new low. A run that did not complete inside the new bracket stops
-      // the search (its outcome is unknown).
+      // new low. A run that did not complete, or whose impact did not
+      // finish, inside the new bracket stops the search (its outcome is
+      // unknown).
       for (const auto &p : known)
         if (p.v > lo && p.v < hi && p.result == Result::fails)
           {
@@ -126,9 +134,9 @@ namespace hybeam
         if (p.v > lo && p.v < hi && p.result == Result::holds)
           lo = p.v;
       for (const auto &p : known)
-        if (p.v > lo && p.v < hi && p.result == Result::error)
+        if (p.v > lo && p.v < hi && (p.result == Result::error || p.result == Result::unfinished))
           {
-            current = State::error;
+            current = p.result == Result::error ? State::error : State::unfinished;
             bad_v   = p.v;
             return;
           }
@@ -193,6 +201,8 @@ namespace hybeam
             return "no bracket: holds at --max";
           case State::error:
             return "stopped: a run did not complete";
+          case State::unfinished:
+            return "stopped: an impact did not finish by the maximum end time";
         }
       return "?";
     }

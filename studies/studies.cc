@@ -7,6 +7,7 @@
 
 #include <hybeam/core/exceptions.h>
 #include <hybeam/coupling/case.h>
+#include <hybeam/io/json.h>
 #include <hybeam/io/run_folder.h>
 
 #include "study_runner.h"
@@ -70,6 +71,62 @@ namespace hybeam
               ch :
               '_';
         return s;
+      }
+
+      // Whether the user gave --set PATH=... (spaces around the path allowed).
+      bool
+      set_on_command_line(const std::vector<std::string> &overrides, const std::string &path)
+      {
+        for (const auto &o : overrides)
+          {
+            std::string key = o.substr(0, o.find('='));
+            key.erase(0, key.find_first_not_of(" \t"));
+            key.erase(key.find_last_not_of(" \t") + 1);
+            if (key == path && o.find('=') != std::string::npos)
+              return true;
+          }
+        return false;
+      }
+
+      // How a mode's run can fail (docs/studies.md, "Comparing modes"): FE
+      // erosion where it has an FE part, spring breaking where it has an
+      // SPH part.
+      struct ModeFailure
+      {
+        std::string erosion  = "-"; ///< "on", "off"; "-": no FE part
+        std::string springs  = "-"; ///< "on", "off"; "-": no SPH part
+        bool        can_fail = false;
+        std::string note; ///< what compare switched on, or why the mode cannot fail
+      };
+
+      ModeFailure
+      mode_failure(const StudyContext             &c,
+                   const std::string              &mode,
+                   const std::vector<std::string> &overrides,
+                   const std::string              &note)
+      {
+        dealii::ParameterHandler prm;
+        declare_case_parameters(prm);
+        read_and_check_case(prm, c.options().case_file, overrides);
+        prm.enter_subsection("fem");
+        const bool erosion = prm.get_bool("erosion");
+        prm.leave_subsection();
+        prm.enter_subsection("sph");
+        const bool springs = prm.get("neighbours") == "pseudo-spring";
+        prm.leave_subsection();
+        ModeFailure f;
+        f.note = note;
+        if (mode != "sph")
+          f.erosion = erosion ? "on" : "off";
+        if (mode != "fem")
+          f.springs = springs ? "on" : "off";
+        f.can_fail = f.erosion == "on" || f.springs == "on";
+        if (!f.can_fail)
+          f.note += std::string(f.note.empty() ? "" : "; ") + "cannot fail: " +
+                    (mode == "sph" ? "sph/neighbours = full support breaks no springs" :
+                     mode == "fem" ? "fem/erosion = false" :
+                                     "fem/erosion = false and sph/neighbours = full support");
+        return f;
       }
     } // namespace
 
@@ -306,12 +363,19 @@ namespace hybeam
           std::vector<RunSpec> specs;
           for (const auto &p : points)
             specs.push_back({root, p.name, p.overrides});
-          const auto records = context.run(specs);
+          // A point that fails (through crack or perforation) is decided; one
+          // that does not is continued until its impact finishes.
+          const auto records =
+            context.continue_unfinished(context.run(specs), [](const RunRecord &r) {
+              return outcome_of(*r.summary, Criterion::through_crack, r.spec.folder()).fails ||
+                     outcome_of(*r.summary, Criterion::perforation, r.spec.folder()).fails;
+            });
           for (const auto &h :
                {"run", "failure_mode", "through_crack", "perforation", "crack_length [m]",
                 "final_midspan_deflection [m]", "peak_midspan_deflection [m]",
                 "peak_contact_force [N]", "striker_final_velocity [m/s]", "max_plastic_strain",
-                "eroded_cells", "energy_balance_error", "wall_time [s]", "folder"})
+                "eroded_cells", "energy_balance_error", "impact_finished", "end_time [s]",
+                "continued", "wall_time [s]", "folder"})
             header.push_back(h);
           csv << csv_line(header);
           for (std::size_t i = 0; i < points.size(); ++i)
@@ -338,9 +402,19 @@ namespace hybeam
                     num(sm.number("peak_midspan_deflection")), num(sm.number("peak_contact_force")),
                     num(sm.number("striker_velocity")), num(sm.number("max_plastic_strain")),
                     num(sm.number("eroded_cells")), num(sm.number("energy/balance_error")),
+                    sm.text("impact/finished"), num(sm.number("time")), std::to_string(r.continued),
                     num(r.wall_time), r.spec.folder()})
                 row.push_back(x);
               csv << csv_line(row);
+              if (r.unfinished)
+                {
+                  worst = std::max(worst, static_cast<int>(exit_bad_input));
+                  messages += (messages.empty() ? "" : " ") + points[i].name +
+                              ": did not fail, but its impact had not finished at t = " +
+                              short_num(sm.number("time")) + " s, the maximum end time (" +
+                              sm.text("impact/reason") + "); raise --max-end-time (default " +
+                              short_num(default_max_end_time_factor) + " x run/end time).";
+                }
               if (!r.completed())
                 {
                   const int code =
@@ -389,18 +463,35 @@ namespace hybeam
                              "' is not a mode; allowed: fem, sph, hybrid (comma separated).");
           HYBEAM_CHECK_INPUT(seen.insert(m).second, "--modes: '", m, "' is given twice.");
         }
-      StudyContext         context(o, out);
-      const std::string    root = context.study_folder("-compare");
-      std::vector<RunSpec> specs;
+      StudyContext             context(o, out);
+      const std::string        root = context.study_folder("-compare");
+      std::vector<RunSpec>     specs;
+      std::vector<ModeFailure> failure;
       for (const auto &m : modes)
         {
           RunSpec s{root, m, o.overrides};
           s.overrides.push_back("mode=" + m);
           context.used_parameters(s.overrides); // each mode's case must be valid
+          // Every mode runs so that it can fail: an FEM-only run fails only
+          // by erosion, which a case may switch off for the hybrid's far
+          // field. It is switched on unless --set fem/erosion=... says.
+          std::string note;
+          if (m == "fem" && !set_on_command_line(o.overrides, "fem/erosion") &&
+              mode_failure(context, m, s.overrides, "").erosion == "off")
+            {
+              s.overrides.push_back("fem/erosion=true");
+              note = "fem/erosion = true for this comparison (the case has false; --set "
+                     "fem/erosion=false keeps it off)";
+            }
+          failure.push_back(mode_failure(context, m, s.overrides, note));
           specs.push_back(s);
         }
       out << "compare " << o.case_file << " in mode(s) " << join(modes, ", ") << ", "
           << context.n_jobs() << " job(s); runs in " << root << std::endl;
+      for (std::size_t i = 0; i < modes.size(); ++i)
+        out << modes[i] << ": " << (failure[i].can_fail ? "can fail" : "cannot fail")
+            << " (FE erosion " << failure[i].erosion << ", spring breaking " << failure[i].springs
+            << ")" << (failure[i].note.empty() ? "" : ": " + failure[i].note) << std::endl;
       const auto records = context.run(specs);
 
       std::ostringstream md;
@@ -412,38 +503,96 @@ namespace hybeam
          << "`summary.json` (SI units, 6 significant digits).\n\n"
          << "| mode | status | wall time [s] | steps | final midspan deflection [m] | "
             "peak contact force [N] | max plastic strain [-] | failure mode | "
-            "energy balance error [-] |\n"
-         << "|---|---|---|---|---|---|---|---|---|\n";
+            "energy balance error [-] | FE erosion | spring breaking | can fail | "
+            "impact finished |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
       std::vector<std::string> plot_args = {"compare", root};
       int                      worst     = exit_ok;
-      for (const auto &r : records)
+      std::ostringstream       csv;
+      Json                     json_modes = Json::array();
+      csv << csv_line({"mode", "status", "exit_code", "can_fail", "fe_erosion", "spring_breaking",
+                       "failure_switches", "failure_mode", "through_crack", "perforation",
+                       "impact_finished", "final_midspan_deflection [m]", "peak_contact_force [N]",
+                       "max_plastic_strain", "energy_balance_error", "wall_time [s]", "folder"});
+      for (std::size_t i = 0; i < records.size(); ++i)
         {
-          const std::string mode   = r.spec.name;
-          std::string       status = r.describe();
+          const RunRecord   &r      = records[i];
+          const ModeFailure &f      = failure[i];
+          const std::string  mode   = r.spec.name;
+          std::string        status = r.describe();
           for (auto &c : status)
             if (c == '|' || c == '\n')
               c = ' ';
+          const std::string switches =
+            " | " + f.erosion + " | " + f.springs + " | " + (f.can_fail ? "yes" : "no") + " | ";
+          const Summary  empty = Summary::parse("{}", "empty");
+          const Summary &s     = r.summary ? *r.summary : empty;
+          Outcome        ot;
+          if (r.completed())
+            ot = outcome_of(s, Criterion::through_crack, r.spec.folder());
+          const Outcome op =
+            r.completed() ? outcome_of(s, Criterion::perforation, r.spec.folder()) : Outcome();
+          const bool known = r.completed() && ot.known;
+          csv << csv_line(
+            {mode, r.describe(), std::to_string(r.exit_code), f.can_fail ? "true" : "false",
+             f.erosion, f.springs, f.note, r.completed() ? ot.failure_mode : "",
+             known ? (ot.fails ? "true" : "false") : "", known ? (op.fails ? "true" : "false") : "",
+             s.text("impact/finished"), num(s.number("final_midspan_deflection")),
+             num(s.number("peak_contact_force")), num(s.number("max_plastic_strain")),
+             num(s.number("energy/balance_error")), num(s.number("wall_time")), r.spec.folder()});
+          json_modes.push_back(
+            {{"mode", mode},
+             {"status", r.describe()},
+             {"exit_code", r.exit_code},
+             {"can_fail", f.can_fail},
+             {"fe_erosion", f.erosion},
+             {"spring_breaking", f.springs},
+             {"failure_switches", f.note},
+             {"failure_mode", r.completed() ? Json(ot.failure_mode) : Json(nullptr)},
+             {"through_crack", known ? Json(ot.fails) : Json(nullptr)},
+             {"perforation", known ? Json(op.fails) : Json(nullptr)},
+             {"impact_finished",
+              s.boolean("impact/finished") ? Json(*s.boolean("impact/finished")) : Json(nullptr)},
+             {"final_midspan_deflection", json_number(s.number("final_midspan_deflection"))},
+             {"peak_contact_force", json_number(s.number("peak_contact_force"))},
+             {"max_plastic_strain", json_number(s.number("max_plastic_strain"))},
+             {"energy_balance_error", json_number(s.number("energy/balance_error"))},
+             {"wall_time", json_number(s.number("wall_time"))},
+             {"folder", r.spec.folder()}});
           if (!r.completed())
             {
-              md << "| " << mode << " | failed: " << status << " | - | - | - | - | - | - | - |\n";
+              md << "| " << mode << " | failed: " << status << " | - | - | - | - | - | - | -"
+                 << switches << "- |\n";
               worst = std::max(worst, (r.exit_code >= 1 && r.exit_code <= 4) ? r.exit_code :
                                                                                exit_internal_error);
               continue;
             }
-          const Summary &s  = *r.summary;
-          const Outcome  ot = outcome_of(s, Criterion::through_crack, r.spec.folder());
           md << "| " << mode << " | " << status << " | " << short_num(s.number("wall_time"))
              << " | " << short_num(s.number("steps")) << " | "
              << short_num(s.number("final_midspan_deflection")) << " | "
              << short_num(s.number("peak_contact_force")) << " | "
              << short_num(s.number("max_plastic_strain")) << " | " << ot.failure_mode
              << (ot.interim && ot.known ? " (interim rule)" : "") << " | "
-             << short_num(s.number("energy/balance_error")) << " |\n";
+             << short_num(s.number("energy/balance_error")) << switches
+             << (s.boolean("impact/finished") ? (*s.boolean("impact/finished") ? "yes" : "no") :
+                                                "-")
+             << " |\n";
           plot_args.push_back(mode + "=" + r.spec.folder());
         }
       md << "\nThe failure mode comes from the failure classifier (docs/studies.md); "
             "\"(interim rule)\" marks a summary without the classifier's keys, judged from "
-            "the eroded region.\n";
+            "the eroded region. \"can fail\" says whether the mode's run could fail at all: "
+            "by FE erosion (fem/erosion) where it has an FE part, by spring breaking "
+            "(sph/neighbours = pseudo-spring) where it has an SPH part. compare switches FE "
+            "erosion on in the FEM-only run unless --set fem/erosion=... is given. \"impact "
+            "finished\": summary.json impact/finished.\n";
+      bool any_note = false;
+      for (std::size_t i = 0; i < failure.size(); ++i)
+        if (!failure[i].note.empty())
+          {
+            md << (any_note ? "" : "\n") << "- " << modes[i] << ": " << failure[i].note << "\n";
+            any_note = true;
+          }
       const bool any_completed = plot_args.size() > 2;
       bool       plotted       = false;
       if (any_completed)
@@ -463,7 +612,10 @@ namespace hybeam
       fs::create_directories(root);
       const std::string report = (fs::path(root) / "report.md").string();
       write_file_atomically(report, md.str());
-      out << "wrote " << report << std::endl;
+      write_file_atomically((fs::path(root) / "compare.csv").string(), csv.str());
+      write_json_atomically((fs::path(root) / "compare.json").string(),
+                            Json{{"case", o.case_file}, {"modes", json_modes}});
+      out << "wrote " << report << ", compare.csv, compare.json" << std::endl;
       if (worst != exit_ok)
         out << "hybeam compare: not every mode completed; the report shows which and why"
             << std::endl;

@@ -149,6 +149,15 @@ namespace hybeam
       prm.leave_subsection();
       if (name.empty())
         name = RunFolder::case_name_from_file(opts.case_file);
+      prm.enter_subsection("run");
+      const double end_time = prm.get_double("end time");
+      prm.leave_subsection();
+      HYBEAM_CHECK_INPUT(opts.max_end_time == 0. ||
+                           (std::isfinite(opts.max_end_time) && opts.max_end_time >= end_time),
+                         "--max-end-time = ", opts.max_end_time,
+                         " s is not allowed: it must be at least run/end time = ", end_time,
+                         " s of the case (default: ", default_max_end_time_factor,
+                         " x run/end time).");
       // Each child may use cores / jobs threads, unless the user chose.
       const unsigned int threads = std::max(1u, available_cores() / pool.n_jobs());
       for (const std::string path : {"sph/threads", "fem/threads"})
@@ -231,7 +240,7 @@ namespace hybeam
       for (std::size_t i = 0; i < specs.size(); ++i)
         {
           const RunSpec &spec = specs[i];
-          if (auto c = cached(spec))
+          if (auto c = spec.continue_to > 0. ? std::nullopt : cached(spec))
             {
               records[i] = *c;
               stream << spec.name << ": completed earlier in " << spec.folder() << ", not rerun"
@@ -241,12 +250,22 @@ namespace hybeam
           records[i].spec = spec;
           ChildJob job;
           job.args = {exe, opts.case_file, "--output", spec.output_root, "--quiet", "--overwrite"};
+          if (spec.continue_to > 0.)
+            job.args = {exe, opts.case_file, "--restart", spec.folder(), "--quiet"};
           for (const auto &o : child_overrides(spec))
             {
               job.args.push_back("--set");
               job.args.push_back(o);
             }
-          job.output_file = (fs::path(spec.folder()) / "study_output.txt").string();
+          if (spec.continue_to > 0.)
+            {
+              job.args.push_back("--set");
+              job.args.push_back("run/end time=" + num(spec.continue_to));
+            }
+          job.output_file =
+            (fs::path(spec.folder()) /
+             (spec.continue_to > 0. ? "study_output_continued.txt" : "study_output.txt"))
+              .string();
           jobs.push_back(job);
           job_of.push_back(i);
         }
@@ -278,6 +297,69 @@ namespace hybeam
                  << std::endl;
         });
       return records;
+    }
+
+    double
+    StudyContext::max_end_time(const RunSpec &spec) const
+    {
+      if (opts.max_end_time > 0.)
+        return opts.max_end_time;
+      dealii::ParameterHandler prm;
+      declare_case_parameters(prm);
+      read_and_check_case(prm, opts.case_file, child_overrides(spec));
+      prm.enter_subsection("run");
+      const double end_time = prm.get_double("end time");
+      prm.leave_subsection();
+      return default_max_end_time_factor * end_time;
+    }
+
+    std::vector<RunRecord>
+    StudyContext::continue_unfinished(std::vector<RunRecord>                        records,
+                                      const std::function<bool(const RunRecord &)> &failed)
+    {
+      while (true)
+        {
+          std::vector<std::size_t> which;
+          std::vector<RunSpec>     next;
+          for (std::size_t i = 0; i < records.size(); ++i)
+            {
+              RunRecord &r = records[i];
+              r.unfinished = false;
+              if (!r.completed() || failed(r) || r.summary->boolean("impact/finished") == true)
+                continue;
+              const double      t     = r.summary->number("time", 0.);
+              const double      t_max = max_end_time(r.spec);
+              const std::string why =
+                r.summary->text("impact/reason", "summary.json has no impact/finished");
+              if (!(t < t_max * (1. - 1e-9)))
+                {
+                  r.unfinished = true;
+                  stream << r.spec.name << ": did not fail, and its impact has not finished at t = "
+                         << short_num(t) << " s, the maximum end time (" << why << ")" << std::endl;
+                  continue;
+                }
+              RunSpec c     = r.spec;
+              c.continue_to = std::min(2. * t, t_max);
+              stream << r.spec.name
+                     << ": did not fail, but its impact has not finished at t = " << short_num(t)
+                     << " s (" << why << "); continuing it to t = " << short_num(c.continue_to)
+                     << " s (at most " << short_num(t_max) << " s: --max-end-time)" << std::endl;
+              which.push_back(i);
+              next.push_back(c);
+            }
+          if (next.empty())
+            return records;
+          throw_if_stop_requested();
+          auto more = run(next);
+          for (std::size_t k = 0; k < which.size(); ++k)
+            {
+              RunRecord &r      = records[which[k]];
+              more[k].continued = r.continued + 1;
+              more[k].wall_time += r.wall_time;
+              more[k].spec.continue_to = 0.; // the spec of the run, as the study names it
+              r                        = more[k];
+            }
+        }
     }
 
     bool
@@ -376,7 +458,19 @@ namespace hybeam
                            "failure classifier's keys, or mode = fem.");
         if (outcome)
           *outcome = o;
-        return o.fails ? BracketSearch::Result::fails : BracketSearch::Result::holds;
+        if (o.fails)
+          return BracketSearch::Result::fails;
+        return o.impact_finished ? BracketSearch::Result::holds : BracketSearch::Result::unfinished;
+      }
+
+      // Whether a completed run fails by the search's criterion (decided at
+      // once: it is not continued).
+      std::function<bool(const RunRecord &)>
+      fails_by(const BallisticLimitOptions &b)
+      {
+        return [c = b.criterion](const RunRecord &r) {
+          return outcome_of(*r.summary, c, r.spec.folder()).fails;
+        };
       }
 
       // A run folder that an interrupted search left behind (the run was
@@ -421,6 +515,8 @@ namespace hybeam
           if (e.is_directory() && e.path().filename().string().rfind("v_", 0) == 0)
             names.push_back(e.path().filename().string());
         std::sort(names.begin(), names.end());
+        std::vector<RunRecord> earlier;
+        std::vector<double>    velocities;
         for (const auto &n : names)
           {
             char        *end = nullptr;
@@ -434,9 +530,17 @@ namespace hybeam
                 remove_if_interrupted(fs::path(s.folder) / n, s.label + n, context);
                 continue;
               }
-            s.runs[s.search.grid().round(v)] = *c;
-            s.search.add_result(v, result_of(*c, b));
             context.out() << s.label << n << ": completed earlier, not rerun" << std::endl;
+            earlier.push_back(*c);
+            velocities.push_back(v);
+          }
+        // An earlier run whose impact had not finished (a search with a
+        // lower --max-end-time) goes on now.
+        earlier = context.continue_unfinished(earlier, fails_by(b));
+        for (std::size_t i = 0; i < earlier.size(); ++i)
+          {
+            s.runs[s.search.grid().round(velocities[i])] = earlier[i];
+            s.search.add_result(velocities[i], result_of(earlier[i], b));
           }
       }
     } // namespace
@@ -474,7 +578,7 @@ namespace hybeam
                 }
               if (specs.empty())
                 continue; // next() finished a search (grid too coarse to split)
-              const auto records = context.run(specs);
+              const auto records = context.continue_unfinished(context.run(specs), fails_by(b));
               for (std::size_t j = 0; j < records.size(); ++j)
                 {
                   auto &s                 = searches[owner[j].first];
@@ -514,18 +618,21 @@ namespace hybeam
       csv << csv_line({"velocity [m/s]", "outcome", "run", key, "failure_mode", "crack_length [m]",
                        "final_midspan_deflection [m]", "peak_midspan_deflection [m]",
                        "peak_contact_force [N]", "striker_final_velocity [m/s]",
-                       "max_plastic_strain", "eroded_cells", "wall_time [s]", "cached", "folder"});
+                       "max_plastic_strain", "eroded_cells", "impact_finished", "impact",
+                       "end_time [s]", "continued", "wall_time [s]", "cached", "folder"});
       std::vector<double> v, crack, defl, force, wall;
       std::vector<int>    fails, exit_codes;
       for (const auto &[vel, r] : s.runs)
         {
           Outcome                     o;
-          const BracketSearch::Result res     = result_of(r, b, &o);
-          const std::string           outcome = res == BracketSearch::Result::error ?
-                                                  "error" :
-                                                  (res == BracketSearch::Result::fails ? "fails" : "holds");
-          const Summary               empty   = Summary::parse("{}", "empty");
-          const Summary              &sm      = r.summary ? *r.summary : empty;
+          const BracketSearch::Result res       = result_of(r, b, &o);
+          const bool                  no_result = res == BracketSearch::Result::error;
+          const std::string           outcome   = no_result ? "error" :
+                                                  res == BracketSearch::Result::unfinished ? "unfinished" :
+                                                  res == BracketSearch::Result::fails ? "fails" :
+                                                                                        "holds";
+          const Summary               empty     = Summary::parse("{}", "empty");
+          const Summary              &sm        = r.summary ? *r.summary : empty;
           csv << csv_line({bs.grid().format(vel), outcome, r.describe(),
                            res == BracketSearch::Result::error ? "" : (o.fails ? "true" : "false"),
                            o.failure_mode +
@@ -534,9 +641,15 @@ namespace hybeam
                            num(sm.number("peak_midspan_deflection")),
                            num(sm.number("peak_contact_force")), num(sm.number("striker_velocity")),
                            num(sm.number("max_plastic_strain")), num(sm.number("eroded_cells")),
-                           num(r.wall_time), r.cached ? "1" : "0", r.spec.folder()});
+                           no_result ? "" : (o.impact_finished ? "true" : "false"),
+                           no_result ? "" : o.impact_reason, num(sm.number("time")),
+                           std::to_string(r.continued), num(r.wall_time), r.cached ? "1" : "0",
+                           r.spec.folder()});
           v.push_back(vel);
-          fails.push_back(res == BracketSearch::Result::error ? -1 : (o.fails ? 1 : 0));
+          fails.push_back(no_result                                ? -1 :
+                          res == BracketSearch::Result::unfinished ? -2 :
+                          o.fails                                  ? 1 :
+                                                                     0);
           exit_codes.push_back(r.exit_code);
           crack.push_back(o.crack_length);
           defl.push_back(sm.number("final_midspan_deflection"));
@@ -569,7 +682,8 @@ namespace hybeam
       Hdf5Table h5;
       h5.add_column("velocity", v, "m/s", "striker velocity of the run");
       h5.add_column("fails", fails, "",
-                    "1: the run fails by the criterion, 0: it holds, -1: it did not complete");
+                    "1: the run fails by the criterion, 0: it holds, -1: it did not complete, "
+                    "-2: it did not fail and its impact did not finish by the maximum end time");
       h5.add_column("exit_code", exit_codes, "", "exit code of the run");
       h5.add_column("crack_length", crack, "m",
                     "ligament height the crack covers (summary.json crack_length; its "
@@ -615,6 +729,24 @@ namespace hybeam
                       " m/s does not fail (" + key + " = false in " + s.spec(b.v_max).folder() +
                       "/summary.json); choose a higher --max.";
             return exit_bad_input;
+          case BracketSearch::State::unfinished:
+            {
+              const double     v     = bs.error_velocity();
+              const auto       it    = s.runs.find(v);
+              const RunRecord *r     = it == s.runs.end() ? nullptr : &it->second;
+              const Summary    empty = Summary::parse("{}", "empty");
+              const Summary   &sm    = r && r->summary ? *r->summary : empty;
+              message = s.label + "search stopped: the run at " + g.format(v) + " m/s (" +
+                        (r ? r->spec.folder() : std::string("?")) + ") did not fail (" + key +
+                        " = false), but its impact had not finished when it reached t = " +
+                        short_num(sm.number("time")) + " s, the maximum end time: " +
+                        sm.text("impact/reason", "summary.json has no impact/finished") +
+                        ". Its outcome is not known; raise --max-end-time (default " +
+                        short_num(default_max_end_time_factor) +
+                        " x run/end time) or run/end time. The bracket so far is [" +
+                        g.format(bs.low()) + ", " + g.format(bs.high()) + "] m/s.";
+              return exit_bad_input;
+            }
           case BracketSearch::State::error:
             {
               const double     v  = bs.error_velocity();

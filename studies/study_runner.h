@@ -7,6 +7,7 @@
 #include <hybeam/studies/studies.h>
 #include <hybeam/studies/summary.h>
 
+#include <functional>
 #include <iosfwd>
 #include <map>
 #include <optional>
@@ -23,9 +24,15 @@ namespace hybeam
       std::string              output_root;
       std::string              name;
       std::vector<std::string> overrides; ///< the study's --set plus this run's own
+      /// > 0: continue the run in the folder from its checkpoint to this end
+      /// time [s] (hybeam --restart, --set run/end time=...).
+      double continue_to = 0.;
       std::string
       folder() const;
     };
+
+    /// --max-end-time by default: this many times the run's run/end time.
+    constexpr double default_max_end_time_factor = 4.;
 
     /// What became of a run (now or earlier).
     struct RunRecord
@@ -38,6 +45,10 @@ namespace hybeam
       std::string            status;         ///< summary status, or "no summary"
       double                 wall_time = 0.; ///< [s] (of the earlier run when cached)
       std::optional<Summary> summary;
+      unsigned int           continued = 0; ///< times this study continued the run
+      /// Completed, did not fail, its impact has not finished and it reached
+      /// the maximum end time (continue_unfinished()).
+      bool unfinished = false;
 
       bool
       completed() const
@@ -86,6 +97,22 @@ namespace hybeam
       /// Run the specs (cached ones are not rerun), jobs at a time.
       std::vector<RunRecord>
       run(const std::vector<RunSpec> &specs);
+
+      /**
+       * Studies judge finished impacts only (docs/studies.md, "When an
+       * impact is finished"): every completed record that did not fail
+       * (@p failed) and whose summary.json says impact/finished = false is
+       * continued from its checkpoint to twice its time, at most to
+       * max_end_time(), jobs at a time, until it fails, finishes or reaches
+       * that time (then its `unfinished` is set). Returns the records.
+       */
+      std::vector<RunRecord>
+      continue_unfinished(std::vector<RunRecord>                        records,
+                          const std::function<bool(const RunRecord &)> &failed);
+      /// The end time a run may be continued to: --max-end-time, or 4 x its
+      /// run/end time [s].
+      double
+      max_end_time(const RunSpec &spec) const;
 
       const StudyOptions &
       options() const

@@ -117,8 +117,12 @@ namespace hybeam
     outcome_of(const Summary &summary, const Criterion criterion, const std::string &run_folder)
     {
       Outcome o;
-      o.failure_mode = summary.text("failure_mode");
-      o.crack_length = summary.number("crack_length");
+      o.failure_mode    = summary.text("failure_mode");
+      o.crack_length    = summary.number("crack_length");
+      o.impact_finished = summary.boolean("impact/finished").value_or(false);
+      o.impact_reason =
+        summary.text("impact/reason",
+                     "summary.json has no impact/finished (a build without the impact rule)");
       if (const auto v = summary.boolean(summary_key(criterion)))
         {
           o.fails = *v;

@@ -22,22 +22,22 @@ import h5py
 
 
 def old_format_check(case_file, B, args):
-    """A checkpoint of an older format (the magic "HyBeam02": format 2, whose
-    FE part has no hourglass states of one-point Q1) is refused with a
-    clear message, a non-zero exit, and the run folder left as it was."""
+    """A checkpoint of an older format (the magic "HyBeam04": format 4, without
+    the beam's peak kinetic energy of the impact rule) is refused with a clear
+    message, a non-zero exit, and the run folder left as it was."""
     C = B + "-old-format"
     shutil.rmtree(C, ignore_errors=True)
     shutil.copytree(B, C)
     name = os.path.join(C, "checkpoint", "rank-0.bin")
     with open(name, "r+b") as f:
         magic = f.read(8)
-        check(magic == b"40maeByH", f"the checkpoint starts with the magic HyBeam04 ({magic!r})")
+        check(magic == b"50maeByH", f"the checkpoint starts with the magic HyBeam05 ({magic!r})")
         f.seek(0)
-        f.write(b"30maeByH")
+        f.write(b"40maeByH")
     before = open(os.path.join(C, "history.csv")).read()
     q = subprocess.run([HYBEAM, case_file, "--restart", C, "--quiet"] + args,
                        capture_output=True, text=True, timeout=600)
-    check(q.returncode != 0 and "written by another version of HyBeam (checkpoint format 3"
+    check(q.returncode != 0 and "written by another version of HyBeam (checkpoint format 4"
           in q.stderr, f"old checkpoint format: exit {q.returncode}, {q.stderr.strip()[-300:]}")
     check(open(os.path.join(C, "history.csv")).read() == before,
           "old checkpoint format: history.csv of the run folder unchanged")

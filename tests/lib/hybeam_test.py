@@ -42,6 +42,18 @@ def run(case_file, *sets, name=None, expect=0, mpi=0, timeout=1800, extra=()):
     return os.path.join(out, stem)
 
 
+def mode_runs(case_file, mode):
+    """Whether this build runs case_file in `mode` (a run of 2 microseconds in
+    SCRATCH/probe/<mode>; a build without SPH refuses sph and hybrid)."""
+    p = subprocess.run([HYBEAM, case_file, "--output", os.path.join(SCRATCH, "probe"),
+                        "--overwrite", "--quiet", "--set", f"mode={mode}",
+                        "--set", "run/end time=2e-6", "--set", "run/output interval=1e-6",
+                        "--set", f"run/name={mode}"],
+                       capture_output=True, text=True, timeout=600)
+    print(f"probe {mode}: exit {p.returncode} {p.stderr.strip()[-300:]}")
+    return p.returncode == 0
+
+
 def stderr_tail(text, n=3000):
     """The last n characters of a run's stderr; in the sanitized build
     (scripts/test-sanitize) all of a sanitizer report, which starts with the

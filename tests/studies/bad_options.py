@@ -35,8 +35,21 @@ expect(2, ["unknown option '--speed'"], *bl, "--speed", "5")
 expect(2, ["striker/velocity", "50000"], *bl, "--min", "5", "--max", "50000", "--tol", "1")
 expect(2, ["--set 'bogus/entry=1'"], *bl, "--min", "5", "--max", "40", "--tol", "1",
        "--set", "bogus/entry=1")
+# --max-end-time: a time in seconds, at least the case's run/end time (0.4 ms).
+expect(2, ["--max-end-time = '0'", "> 0"], *bl, "--min", "5", "--max", "40", "--tol", "1",
+       "--max-end-time", "0")
+expect(2, ["--max-end-time = '-1'"], *bl, "--min", "5", "--max", "40", "--tol", "1",
+       "--max-end-time", "-1")
+expect(2, ["--max-end-time = 0.0001 s", "run/end time = 0.0004 s"], *bl, "--min", "5", "--max",
+       "40", "--tol", "1", "--max-end-time", "0.0001")
+expect(2, ["checks/impact end kinetic fraction", "1.5"], *bl, "--min", "5", "--max", "40",
+       "--tol", "1", "--set", "checks/impact end kinetic fraction=1.5")
 
 sw = ["sweep", CASE]
+expect(2, ["--max-end-time = '1e-3s'", "not a number"], *sw, "--vary", "notch/depth=0.001",
+       "--max-end-time", "1e-3s")
+expect(2, ["--max-end-time = 0.0002 s", "run/end time = 0.0004 s"], *sw, "--vary",
+       "notch/depth=0.001", "--max-end-time", "0.0002")
 expect(2, ["--vary 'notch/dpth'", "geometry/notch/depth"], *sw, "--vary", "notch/dpth=0.001,0.002")
 expect(2, ["--vary 'width' is ambiguous", "geometry/notch/width", "striker/width"],
        *sw, "--vary", "width=0.001")

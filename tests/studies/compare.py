@@ -25,17 +25,7 @@ SHORT = ["--set", "run/end time=0.0002", "--set", "run/output interval=0.0001",
          "--set", "striker/velocity=20"]
 
 
-def probe(mode):
-    p = subprocess.run([t.HYBEAM, CASE, "--output", os.path.join(t.SCRATCH, "probe"),
-                        "--overwrite", "--quiet", "--set", f"mode={mode}",
-                        "--set", "run/end time=2e-6", "--set", "run/output interval=1e-6",
-                        "--set", f"run/name={mode}"],
-                       capture_output=True, text=True, timeout=600)
-    print(f"probe {mode}: exit {p.returncode} {p.stderr.strip()[-300:]}")
-    return p.returncode == 0
-
-
-available = [m for m in ("sph", "hybrid") if probe(m)]
+available = [m for m in ("sph", "hybrid") if t.mode_runs(CASE, m)]
 unavailable = [m for m in ("sph", "hybrid") if m not in available]
 modes = ["fem"] + available + unavailable[:1]
 expect = 0 if not unavailable else 2

@@ -98,6 +98,47 @@ TEST(BracketSearch, NoBracketAndErrors)
   EXPECT_THROW(BracketSearch(50, 40, 1), InputError);
 }
 
+TEST(BracketSearch, UnfinishedImpactsStopTheSearch)
+{
+  // A run whose impact did not finish by the maximum end time has no
+  // outcome: at an end or inside the bracket it stops the search (state
+  // unfinished, its velocity named); outside the bracket it does not matter.
+  {
+    BracketSearch s(10, 70, 1);
+    s.add_result(10, BracketSearch::Result::holds);
+    s.add_result(70, BracketSearch::Result::unfinished);
+    EXPECT_EQ(s.state(), BracketSearch::State::unfinished);
+    EXPECT_DOUBLE_EQ(s.error_velocity(), 70.);
+    EXPECT_TRUE(s.finished());
+    EXPECT_TRUE(s.next(2).empty());
+  }
+  {
+    BracketSearch s(10, 70, 1);
+    for (const double v : s.next(2))
+      s.add_result(v, v >= 30 ? BracketSearch::Result::fails : BracketSearch::Result::holds);
+    const auto inner = s.next(2); // 30, 50
+    ASSERT_EQ(inner.size(), 2u);
+    s.add_result(inner[0], BracketSearch::Result::unfinished);
+    s.add_result(inner[1], BracketSearch::Result::fails);
+    EXPECT_EQ(s.state(), BracketSearch::State::unfinished);
+    EXPECT_DOUBLE_EQ(s.error_velocity(), 30.);
+    EXPECT_EQ(BracketSearch::to_string(s.state()),
+              "stopped: an impact did not finish by the maximum end time");
+  }
+  {
+    // 50 fails, so [10, 50]; 60 is outside and its outcome is not needed,
+    // whatever the order the results come in.
+    BracketSearch s(10, 70, 1);
+    s.add_result(10, BracketSearch::Result::holds);
+    s.add_result(70, BracketSearch::Result::fails);
+    s.add_result(60, BracketSearch::Result::unfinished);
+    EXPECT_EQ(s.state(), BracketSearch::State::unfinished);
+    s.add_result(50, BracketSearch::Result::fails); // in any order
+    EXPECT_EQ(s.state(), BracketSearch::State::searching);
+    EXPECT_DOUBLE_EQ(s.high(), 50.);
+  }
+}
+
 TEST(BracketSearch, EarlierResultsNarrowTheBracket)
 {
   // Results known before the search starts (a resumed search): the ends

@@ -43,6 +43,9 @@ namespace hybeam
     unsigned int collapse_dt_at_step  = 0;  ///< test only; 0 = never
     unsigned int good_state_interval =
       500; ///< steps between in-memory copies of the state; 0: at outputs only
+    /// summary.json impact/finished: the fraction of its peak the kinetic
+    /// energy must have decayed to (coupling/impact.h).
+    double impact_end_kinetic_fraction = 0.1;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);

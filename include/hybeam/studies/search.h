@@ -57,7 +57,8 @@ namespace hybeam
       {
         holds,
         fails,
-        error ///< the run did not complete (exit code != 0)
+        error,     ///< the run did not complete (exit code != 0)
+        unfinished ///< completed without failing, impact not finished by the maximum end time
       };
       enum class State
       {
@@ -66,7 +67,8 @@ namespace hybeam
         converged,    ///< high - low <= tol
         fails_at_min, ///< no bracket: the run at --min fails already
         holds_at_max, ///< no bracket: the run at --max holds
-        error         ///< a run inside the bracket (or at an end) did not complete
+        error,        ///< a run inside the bracket (or at an end) did not complete
+        unfinished    ///< a run inside the bracket (or at an end) is unfinished
       };
       struct Point
       {
@@ -109,7 +111,8 @@ namespace hybeam
       /// Midpoint of the bracket (NaN unless converged or searching).
       double
       critical() const;
-      /// The velocity whose run did not complete (state error).
+      /// The velocity whose run did not complete (state error) or is
+      /// unfinished (state unfinished).
       double
       error_velocity() const
       {

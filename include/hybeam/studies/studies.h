@@ -20,6 +20,9 @@ namespace hybeam
       std::string              output_root = "output";
       unsigned int             jobs        = 0;     ///< 0: the number of cores
       bool                     rerun       = false; ///< ignore completed runs in the folders
+      /// --max-end-time [s]: how far a run whose impact has not finished is
+      /// continued (ballistic-limit, sweep); 0: 4 x the run's run/end time.
+      double max_end_time = 0.;
     };
 
     struct BallisticLimitOptions

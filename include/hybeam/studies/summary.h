@@ -72,6 +72,10 @@ namespace hybeam
       /// rule cannot judge (it sees FE erosion only); `fails` means nothing.
       bool        known = true;
       std::string failure_mode; ///< summary's failure_mode, or the interim label
+      /// summary.json impact/finished (false when absent: a summary without
+      /// it cannot tell that the impact is over) and impact/reason.
+      bool        impact_finished = false;
+      std::string impact_reason;
       double      crack_length = std::numeric_limits<double>::quiet_NaN(); ///< [m]
     };
 
