@@ -228,6 +228,12 @@ namespace hybeam
       r.status    = "completed";
       r.wall_time = s->number("wall_time");
       r.summary   = s;
+      // Continued earlier (continue_unfinished()): each part after the first
+      // is a restart, which log.txt marks.
+      const std::string log = read_text((folder / "log.txt").string());
+      for (std::size_t at = log.find("--- restart ---"); at != std::string::npos;
+           at             = log.find("--- restart ---", at + 1))
+        ++r.continued;
       return r;
     }
 

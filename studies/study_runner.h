@@ -45,7 +45,9 @@ namespace hybeam
       std::string            status;         ///< summary status, or "no summary"
       double                 wall_time = 0.; ///< [s] (of the earlier run when cached)
       std::optional<Summary> summary;
-      unsigned int           continued = 0; ///< times this study continued the run
+      /// Times the run was continued from its checkpoint (an earlier run:
+      /// the restarts its log.txt marks).
+      unsigned int continued = 0;
       /// Completed, did not fail, its impact has not finished and it reached
       /// the maximum end time (continue_unfinished()).
       bool unfinished = false;

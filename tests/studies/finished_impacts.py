@@ -194,5 +194,16 @@ for v, outcome in (("15", "holds"), ("25", "fails")):
                 f"(within {tol:.3g})")
     t.check(s["impact"]["finished"] == ref["impact"]["finished"],
             f"v_{v}: impact finished {s['impact']['finished']} as in the straight run")
+# 3. The same command again: every run is known (continued ones too), none is started, and
+# the table still counts the continuations.
+r3 = subprocess.run(CMD, capture_output=True, text=True, timeout=600)
+print(r3.stdout[-2000:])
+with open(os.path.join(FOLDER, "ballistic_limit.csv"), newline="") as f:
+    again = {r["velocity [m/s]"]: r for r in csv.DictReader(f)}
+t.check(r3.returncode == 0 and "started" not in r3.stdout and "continuing" not in r3.stdout and
+        all(again[v]["continued"] == rows[v]["continued"] and again[v]["cached"] == "1"
+            for v in ("15", "25")),
+        f"run again: exit {r3.returncode}, nothing started or continued, continuations "
+        f"{[again[v]['continued'] for v in ('15', '25')]} kept")
 print(f"timings: summaries {t_summary:.1f} s, refusal {t_refuse:.1f} s, search {t_search:.1f} s")
 t.finish()
