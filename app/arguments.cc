@@ -36,8 +36,8 @@ namespace hybeam
               for (const auto &s : specs)
                 allowed += (allowed.empty() ? "" : ", ") + s.name;
               HYBEAM_CHECK_INPUT(spec != nullptr, command, ": unknown option '", a,
-                                 "'; allowed: ", allowed.empty() ? "none" : allowed,
-                                 ". See hybeam --help.");
+                                 "'; allowed: ", allowed.empty() ? "none" : allowed, ". See ",
+                                 command, " --help.");
               if (spec->has_value && !inline_value)
                 {
                   HYBEAM_CHECK_INPUT(i + 1 < args.size(), command, ": option ", name,

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hybeam
@@ -19,6 +20,11 @@ namespace hybeam
       std::string usage;
       std::string summary;
       int (*run)(const std::vector<std::string> &args);
+      /// The help page's body: what the command does, its options (option,
+      /// what it does) and examples.
+      std::string                                      description;
+      std::vector<std::pair<std::string, std::string>> options;
+      std::vector<std::string>                         examples;
     };
 
     const std::vector<Command> &
@@ -30,6 +36,9 @@ namespace hybeam
 
     std::string
     help_text();
+    /// `hybeam COMMAND --help`: usage, description, options, examples.
+    std::string
+    command_help(const Command &c);
     std::string
     version_text();
   } // namespace app

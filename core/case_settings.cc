@@ -2,6 +2,8 @@
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/parameters.h>
 
+#include <algorithm>
+
 namespace hybeam
 {
   Mode
@@ -88,9 +90,10 @@ namespace hybeam
     }
     prm.leave_subsection();
 
-    HYBEAM_CHECK_INPUT(output_interval <= end_time, "run/output interval = ", output_interval,
-                       " s is longer than run/end time = ", end_time,
-                       " s; allowed: 0 < output interval <= end time.");
+    // A run shortened by --set "run/end time=..." keeps working: the
+    // interval becomes the end time (outputs at the start and the end); the
+    // run's log says so (output_interval_note() in coupling/case.cc).
+    output_interval = std::min(output_interval, end_time);
   }
 } // namespace hybeam
 

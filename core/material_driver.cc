@@ -285,6 +285,7 @@ namespace hybeam
            "Drive one material point of the case's material along a strain path and\n"
            "write a CSV (time, strain, stress components, sigma_eq, p, eps_p, T, D, w_p).\n"
            "\n"
+           "Options:\n"
            "  --path PATH          uniaxial-stress | uniaxial-strain | simple-shear |\n"
            "                       triaxiality=X  (sigma_m/sigma_eq = X held constant)\n"
            "  --rate R             strain rate of the controlled component, > 0 [1/s]\n"
@@ -294,7 +295,11 @@ namespace hybeam
            "  --stress-state S     plane-stress | plane-strain | 3d (default 3d)\n"
            "  --output FILE.csv    write the CSV there (default: standard output)\n"
            "  --set s/e=value      override a case-file entry (repeatable)\n"
-           "  --help               this text\n";
+           "  --help               this text\n"
+           "\n"
+           "Example:\n"
+           "  hybeam material cases/notched_beam/notched_beam.prm --path uniaxial-stress "
+           "--rate 1000 --to 0.5 --output weldox.csv\n";
   }
 
   int

@@ -454,15 +454,137 @@ namespace hybeam
       return o;
     }
 
+    std::vector<std::string>
+    entry_paths(const ParameterHandler &prm)
+    {
+      std::ostringstream text;
+      prm.print_parameters(text, ParameterHandler::OutputStyle::ShortPRM);
+      std::vector<std::string> paths, sections;
+      std::istringstream       in(text.str());
+      std::string              line;
+      while (std::getline(in, line))
+        {
+          const auto first = line.find_first_not_of(" \t");
+          if (first == std::string::npos)
+            continue;
+          line = line.substr(first);
+          if (line.rfind("subsection ", 0) == 0)
+            sections.push_back(line.substr(11));
+          else if (line == "end")
+            {
+              if (!sections.empty())
+                sections.pop_back();
+            }
+          else if (line.rfind("set ", 0) == 0)
+            {
+              std::string name = line.substr(4, line.find('=') - 4);
+              while (!name.empty() && name.back() == ' ')
+                name.pop_back();
+              std::string path;
+              for (const auto &s : sections)
+                path += s + "/";
+              paths.push_back(path + name);
+            }
+        }
+      return paths;
+    }
+
+    namespace
+    {
+      // Edit distance (insertions, deletions, substitutions) between a and b.
+      std::size_t
+      edit_distance(const std::string &a, const std::string &b)
+      {
+        std::vector<std::size_t> row(b.size() + 1);
+        for (std::size_t j = 0; j <= b.size(); ++j)
+          row[j] = j;
+        for (std::size_t i = 1; i <= a.size(); ++i)
+          {
+            std::size_t diagonal = row[0];
+            row[0]               = i;
+            for (std::size_t j = 1; j <= b.size(); ++j)
+              {
+                const std::size_t above = row[j];
+                row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1])});
+                diagonal = above;
+              }
+          }
+        return row[b.size()];
+      }
+
+      // The last @p n '/'-separated components of @p path (all if fewer).
+      std::string
+      last_components(const std::string &path, const std::size_t n)
+      {
+        std::size_t start = path.size();
+        for (std::size_t k = 0; k < n; ++k)
+          {
+            const auto slash = start == 0 ? std::string::npos : path.rfind('/', start - 1);
+            if (slash == std::string::npos)
+              return path;
+            start = slash;
+          }
+        return path.substr(start + 1);
+      }
+    } // namespace
+
+    std::vector<std::string>
+    closest_entry_paths(const std::vector<std::string> &paths,
+                        const std::string              &key,
+                        const unsigned int              n)
+    {
+      const std::size_t components = std::count(key.begin(), key.end(), '/') + 1;
+      std::vector<std::pair<std::size_t, std::string>> scored;
+      for (const auto &p : paths)
+        scored.emplace_back(std::min(edit_distance(key, last_components(p, components)),
+                                     edit_distance(key, p)),
+                            p);
+      std::stable_sort(scored.begin(), scored.end(),
+                       [](const auto &a, const auto &b) { return a.first < b.first; });
+      std::vector<std::string> out;
+      for (unsigned int i = 0; i < scored.size() && i < n; ++i)
+        out.push_back(scored[i].second);
+      return out;
+    }
+
+    std::string
+    resolve_entry_path(const std::vector<std::string> &paths,
+                       const std::string              &key,
+                       const std::string              &what)
+    {
+      std::vector<std::string> matches;
+      for (const auto &p : paths)
+        {
+          if (p == key)
+            return p;
+          if (p.size() > key.size() && p.compare(p.size() - key.size(), key.size(), key) == 0 &&
+              p[p.size() - key.size() - 1] == '/')
+            matches.push_back(p);
+        }
+      HYBEAM_CHECK_INPUT(!matches.empty(), what, ": there is no case parameter '", key,
+                         "'; the closest are ", join(closest_entry_paths(paths, key, 3), ", "),
+                         ". Give an entry's full path section/subsection/entry or a unique "
+                         "ending of it (hybeam --print-parameters FILE.prm lists them all).");
+      HYBEAM_CHECK_INPUT(matches.size() == 1, what, ": '", key, "' is ambiguous; it may be ",
+                         join(matches, ", "), ". Give more of the path.");
+      return matches[0];
+    }
+
+    std::string
+    resolve_override(const std::vector<std::string> &paths, const std::string &text)
+    {
+      const Override    o   = parse_override(text);
+      const std::string key = text.substr(0, text.find('=')); // parse_override checked the form
+      return resolve_entry_path(paths, key, "--set '" + text + "'") + "=" + o.value;
+    }
+
     void
     apply_overrides(ParameterHandler &prm, const std::vector<std::string> &overrides)
     {
+      const std::vector<std::string> paths = entry_paths(prm);
       for (const auto &text : overrides)
         {
-          const Override o = parse_override(text);
-          HYBEAM_CHECK_INPUT(o.sections.empty() || prm.subsection_path_exists(o.sections),
-                             "--set '", text, "': there is no subsection '", join(o.sections, "/"),
-                             "'. `hybeam --print-parameters FILE.prm` lists all of them.");
+          const Override o = parse_override(resolve_override(paths, text));
           for (const auto &s : o.sections)
             prm.enter_subsection(s);
           try

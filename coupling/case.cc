@@ -231,8 +231,42 @@ namespace hybeam
   {
     CaseSettings settings;
     settings.parse_parameters(prm);
-    return settings.dimension == 2 ? describe_setup<2>(prm, settings) :
-                                     describe_setup<3>(prm, settings);
+    const std::string note = output_interval_note(prm);
+    return (note.empty() ? "" : note + "\n") + (settings.dimension == 2 ?
+                                                  describe_setup<2>(prm, settings) :
+                                                  describe_setup<3>(prm, settings));
+  }
+
+  std::string
+  output_interval_note(dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("run");
+    const double asked = prm.get_double("output interval");
+    const double end   = prm.get_double("end time");
+    prm.leave_subsection();
+    if (!(asked > end))
+      return "";
+    std::ostringstream s;
+    s << "note: run/output interval = " << asked << " s is longer than run/end time = " << end
+      << " s; the output interval is the end time (outputs at the start and at the end)";
+    return s.str();
+  }
+
+  std::string
+  run_folder_name(const std::string &case_file, dealii::ParameterHandler &prm)
+  {
+    prm.enter_subsection("run");
+    std::string name = prm.get("name");
+    prm.leave_subsection();
+    if (!name.empty())
+      return name;
+    name = RunFolder::case_name_from_file(case_file);
+    // The case file's own mode (without the overrides).
+    dealii::ParameterHandler own;
+    declare_case_parameters(own);
+    prm::read_case_file(own, case_file);
+    const std::string mode = prm.get("mode");
+    return own.get("mode") == mode ? name : name + "-" + mode;
   }
 
   int
@@ -254,11 +288,10 @@ namespace hybeam
     folder_options.output_root = options.output_root;
     folder_options.overwrite   = options.overwrite;
     folder_options.restart     = !options.restart_folder.empty();
-    const std::string name =
-      settings.name.empty() ? RunFolder::case_name_from_file(case_file) : settings.name;
-    RunFolder folder = folder_options.restart ?
-                         RunFolder::at_path(options.restart_folder, folder_options, is_root) :
-                         RunFolder(name, folder_options, is_root);
+    const std::string name     = run_folder_name(case_file, prm);
+    RunFolder         folder   = folder_options.restart ?
+                                   RunFolder::at_path(options.restart_folder, folder_options, is_root) :
+                                   RunFolder(name, folder_options, is_root);
     if (is_root && !folder_options.restart)
       folder.write_provenance(case_file, prm);
     MPI_Barrier(MPI_COMM_WORLD);
@@ -273,22 +306,29 @@ namespace hybeam
         << settings.dimension << "D"
         << (settings.dimension == 2 ? " " + to_string(settings.stress_state) : "")
         << "\nrun folder: " << folder.path() << std::endl;
+    if (const std::string note = output_interval_note(prm); !note.empty())
+      log << note << std::endl;
 
     const auto start = std::chrono::steady_clock::now();
     install_signal_handlers(); // a SIGTERM during setup stops at the first step
+    std::string result;
     try
       {
         if (settings.dimension == 2)
           {
             Simulation<2> sim(prm, settings, folder, log, folder_options.restart);
             sim.show_timings(options.timings);
+            sim.set_case_file(case_file);
             sim.run();
+            result = sim.result_line();
           }
         else
           {
             Simulation<3> sim(prm, settings, folder, log, folder_options.restart);
             sim.show_timings(options.timings);
+            sim.set_case_file(case_file);
             sim.run();
+            result = sim.result_line();
           }
       }
     catch (const NumericalFault &e)
@@ -305,6 +345,8 @@ namespace hybeam
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     log << "wall time " << wall << " s\n"
         << "output: " << folder.path() << " (open solution.pvd in ParaView)" << std::endl;
+    // The last line: what became of the beam.
+    log << result << std::endl;
     return exit_ok;
   }
 } // namespace hybeam

@@ -5,6 +5,7 @@
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/initial_velocity.h>
 #include <hybeam/core/parameters.h>
+#include <hybeam/core/version.h>
 #include <hybeam/coupling/failure.h>
 #include <hybeam/coupling/model.h>
 #include <hybeam/coupling/simulation.h>
@@ -172,6 +173,8 @@ namespace hybeam
     check_faults(const StepReport &r, double dt);
     void
     write_summary(const std::string &status, const std::string &message);
+    Json
+    run_json() const;
     void
     write_checkpoint(const std::string *state = nullptr);
     void
@@ -188,9 +191,11 @@ namespace hybeam
     keep_good_state(bool in_series);
     /// The wall time of every timer section (model.timer()), largest first.
     std::string
-         timing_table() const;
-    bool restart        = false;
-    bool timings_screen = false;
+                timing_table() const;
+    bool        restart        = false;
+    bool        timings_screen = false;
+    std::string case_file;   ///< for the record in history.h5 and summary.json
+    std::string result_line; ///< "result: <failure mode>, ..." of the last summary
     // The last good state (keep_good_state): its bytes, step and whether it
     // is in the ParaView series already.
     std::string                           good_state;
@@ -243,7 +248,7 @@ namespace hybeam
       HYBEAM_CHECK_INPUT(model.probe(p).found, "output/probes: the point (", p,
                          ") is not inside the body.");
     std::vector<History::Column> cols = {{"time", "s"},
-                                         {"step", ""},
+                                         {"step", "", true},
                                          {"dt", "s"},
                                          {"kinetic", "J"},
                                          {"internal", "J"},
@@ -268,8 +273,8 @@ namespace hybeam
                                          {"reaction_right_y", "N"},
                                          {"max_damage", ""},
                                          {"max_plastic_strain", ""},
-                                         {"eroded_cells", ""},
-                                         {"broken_springs", ""},
+                                         {"eroded_cells", "", true},
+                                         {"broken_springs", "", true},
                                          {"interface_work", "J"},
                                          {"fe_kinetic", "J"},
                                          {"fe_internal", "J"},
@@ -285,8 +290,18 @@ namespace hybeam
     if (restart)
       read_checkpoint();
     if (is_root)
-      history = std::make_unique<History>(folder.file("history.csv"), folder.file("history.h5"),
-                                          cols, restart, time);
+      {
+        // What the run is, as history.h5's file attributes.
+        const History::Attributes attributes = {{"case", case_file},
+                                                {"run_folder", folder.path()},
+                                                {"mode", to_string(settings.mode)},
+                                                {"dimension", std::to_string(dim)},
+                                                {"stress_state", to_string(settings.stress_state)},
+                                                {"version", project_version},
+                                                {"git", git_hash}};
+        history = std::make_unique<History>(folder.file("history.csv"), folder.file("history.h5"),
+                                            cols, restart, time, attributes);
+      }
     if (restart && is_root)
       pvd.load_until(time);
     if (output.history_interval <= 0.)
@@ -629,6 +644,68 @@ namespace hybeam
     }
   } // namespace
 
+  // summary.json "run": what defines the run (docs/user_guide.md, "The run
+  // folder").
+  template <int dim>
+  Json
+  Simulation<dim>::Impl::run_json() const
+  {
+    Json notches = Json::array();
+    for (const auto &n : model.geometry.notches)
+      notches.push_back(Json{{"shape", Notch::to_string(n.shape)},
+                             {"face", Notch::to_string(n.face)},
+                             {"position", json_number(n.position)},
+                             {"depth", json_number(n.depth)},
+                             {"width", json_number(n.width)}});
+    const auto &fp      = model.fe_params;
+    const auto  element = [&]() {
+      std::string e = "Q" + std::to_string(fp.degree);
+      if (fp.reduced_quadrature)
+        e += fp.degree == 1 && dim == 2 ? " one-point (hourglass control)" : " reduced";
+      return e;
+    };
+    Json fe = nullptr;
+    if (model.fe)
+      fe = Json{{"element", element()},
+                {"degree", fp.degree},
+                {"quadrature", fp.reduced_quadrature ? "reduced" : "full"},
+                {"cells", model.fe->get_triangulation().n_global_active_cells()},
+                {"elements_through_thickness", fp.mesh.elements_through_thickness}};
+    Json sph = nullptr;
+    if (model.sph)
+      sph = Json{{"particle_spacing", json_number(model.sph_params.dx)},
+                 {"smoothing_length", json_number(model.sph->smoothing_length())},
+                 {"particles", model.sph->n_particles()}};
+    Json hybrid = nullptr;
+    if (settings.mode == Mode::hybrid)
+      {
+        Json windows = Json::array();
+        for (const auto &w : model.windows)
+          windows.push_back(Json{json_number(w.x0), json_number(w.x1)});
+        hybrid = Json{{"far_field_element", element()},
+                      {"windows", windows},
+                      {"overlap_thickness", json_number(model.overlap)}};
+      }
+    return Json{{"case", case_file},
+                {"mode", to_string(settings.mode)},
+                {"dimension", dim},
+                {"stress_state", to_string(settings.stress_state)},
+                {"end_time", json_number(settings.end_time)},
+                {"striker", model.striker.enabled ?
+                              Json{{"mass", json_number(model.striker.mass)},
+                                   {"velocity", json_number(model.striker.initial_speed)},
+                                   {"nose", model.striker.nose},
+                                   {"position", json_number(model.striker.x0)}} :
+                              Json(nullptr)},
+                {"notches", notches},
+                {"particle_spacing", model.sph ? json_number(model.sph_params.dx) : Json(nullptr)},
+                {"fe", fe},
+                {"sph", sph},
+                {"hybrid", hybrid},
+                {"version", project_version},
+                {"git", git_hash}};
+  }
+
   template <int dim>
   void
   Simulation<dim>::Impl::write_summary(const std::string &status, const std::string &message)
@@ -709,9 +786,21 @@ namespace hybeam
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
     if (!is_root)
       return;
+    {
+      // The last screen line: the failure mode and the failed material the
+      // mode has (broken springs in SPH, eroded cells in FE).
+      std::ostringstream line;
+      line << "result: " << failure.mode << (failure.perforation ? ", perforation" : "");
+      if (model.sph)
+        line << ", " << broken.size() << " broken spring" << (broken.size() == 1 ? "" : "s");
+      if (model.fe)
+        line << ", " << eroded.size() << " eroded cell" << (eroded.size() == 1 ? "" : "s");
+      result_line = line.str();
+    }
     Json j;
     j["status"]                   = status;
     j["message"]                  = message;
+    j["run"]                      = run_json();
     j["mode"]                     = to_string(settings.mode);
     j["output"]                   = folder.path();
     j["dimension"]                = dim;
@@ -1036,6 +1125,20 @@ namespace hybeam
   Simulation<dim>::show_timings(const bool on_screen)
   {
     impl->timings_screen = on_screen;
+  }
+
+  template <int dim>
+  void
+  Simulation<dim>::set_case_file(const std::string &case_file)
+  {
+    impl->case_file = case_file;
+  }
+
+  template <int dim>
+  const std::string &
+  Simulation<dim>::result_line() const
+  {
+    return impl->result_line;
   }
 
   template <int dim>

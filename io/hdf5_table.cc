@@ -3,6 +3,7 @@
 
 #include "hdf5_helpers.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <type_traits>
@@ -20,6 +21,40 @@ namespace hybeam
       const hid_t space = H5Screate(H5S_SCALAR);
       const hid_t attr  = H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
       const bool  ok    = attr >= 0 && H5Awrite(attr, type, v.c_str()) >= 0;
+      if (attr >= 0)
+        H5Aclose(attr);
+      H5Sclose(space);
+      H5Tclose(type);
+      return ok;
+    }
+
+    std::string
+    fixed_length_strings(const std::vector<std::string> &values, hid_t &type)
+    {
+      std::size_t width = 1;
+      for (const auto &v : values)
+        width = std::max(width, v.size());
+      std::string data(values.size() * width, '\0');
+      for (std::size_t i = 0; i < values.size(); ++i)
+        data.replace(i * width, values[i].size(), values[i]);
+      type = H5Tcopy(H5T_C_S1);
+      H5Tset_size(type, width);
+      H5Tset_strpad(type, H5T_STR_NULLPAD);
+      return data;
+    }
+
+    bool
+    write_string_list_attribute(const hid_t                     object,
+                                const std::string              &name,
+                                const std::vector<std::string> &values)
+    {
+      hid_t             type = -1;
+      const std::string data =
+        fixed_length_strings(values.empty() ? std::vector<std::string>{" "} : values, type);
+      const hsize_t dims  = std::max<std::size_t>(1, values.size());
+      const hid_t   space = H5Screate_simple(1, &dims, nullptr);
+      const hid_t   attr  = H5Acreate2(object, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
+      const bool    ok    = attr >= 0 && H5Awrite(attr, type, data.data()) >= 0;
       if (attr >= 0)
         H5Aclose(attr);
       H5Sclose(space);
@@ -44,6 +79,21 @@ namespace hybeam
                         const std::string      &description)
   {
     columns.push_back({name, unit, description, values});
+  }
+
+  void
+  Hdf5Table::add_column(const std::string              &name,
+                        const std::vector<std::string> &values,
+                        const std::string              &unit,
+                        const std::string              &description)
+  {
+    columns.push_back({name, unit, description, values});
+  }
+
+  void
+  Hdf5Table::set_attribute(const std::string &name, const long long value)
+  {
+    attributes.push_back({name, value});
   }
 
   void
@@ -83,19 +133,44 @@ namespace hybeam
                   const std::string    &unit,
                   const std::string    &description)
     {
-      const hid_t   type  = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+      // Text: one fixed-length string type as long as the longest entry.
+      std::string text;
+      hid_t       type = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT;
+      if constexpr (std::is_same_v<T, std::string>)
+        text = hdf5::fixed_length_strings(data, type);
+      const void *buffer = nullptr;
+      if constexpr (std::is_same_v<T, std::string>)
+        buffer = text.data();
+      else
+        buffer = data.data();
       const hsize_t n     = data.size();
       const hid_t   space = H5Screate_simple(1, &n, nullptr);
       const hid_t   d =
         H5Dcreate2(file, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
       H5Sclose(space);
-      if (d < 0)
-        return false;
-      const bool ok =
-        (n == 0 || H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0) &&
-        hdf5::write_string_attribute(d, "unit", hdf5::unit_text(unit)) &&
-        hdf5::write_string_attribute(d, "description", description);
-      H5Dclose(d);
+      bool ok = d >= 0;
+      if (ok)
+        {
+          ok = (n == 0 || H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer) >= 0) &&
+               hdf5::write_string_attribute(d, "unit", hdf5::unit_text(unit)) &&
+               hdf5::write_string_attribute(d, "description", description);
+          H5Dclose(d);
+        }
+      if constexpr (std::is_same_v<T, std::string>)
+        H5Tclose(type);
+      return ok;
+    }
+
+    bool
+    write_integer_attribute(const hid_t object, const std::string &name, const long long value)
+    {
+      const hid_t space = H5Screate(H5S_SCALAR);
+      const hid_t attr =
+        H5Acreate2(object, name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+      const bool ok = attr >= 0 && H5Awrite(attr, H5T_NATIVE_LLONG, &value) >= 0;
+      if (attr >= 0)
+        H5Aclose(attr);
+      H5Sclose(space);
       return ok;
     }
 
@@ -138,7 +213,9 @@ namespace hybeam
         const bool ok =
           std::holds_alternative<std::string>(a.value) ?
             hdf5::write_string_attribute(f.id, a.name, std::get<std::string>(a.value)) :
-            write_double_attribute(f.id, a.name, std::get<double>(a.value));
+          std::holds_alternative<double>(a.value) ?
+            write_double_attribute(f.id, a.name, std::get<double>(a.value)) :
+            write_integer_attribute(f.id, a.name, std::get<long long>(a.value));
         check(ok, "attribute " + a.name);
       }
     const herr_t closed = H5Fclose(f.id);

@@ -3,6 +3,7 @@
 
 #include "hdf5_helpers.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iomanip>
 #include <sstream>
@@ -13,13 +14,14 @@ namespace hybeam
                    const std::string         &h5_name,
                    const std::vector<Column> &columns,
                    const bool                 append,
-                   const double               restart_time)
+                   const double               restart_time,
+                   const Attributes          &attributes)
     : file(csv_file)
     , h5_file(h5_name)
     , cols(columns)
   {
     if (!h5_file.empty())
-      open_h5(append, restart_time);
+      open_h5(append, restart_time, attributes);
     if (append)
       {
         // Keep the header and the rows up to the restart time.
@@ -93,7 +95,7 @@ namespace hybeam
   // consistent except during the flush itself (a kill -9 leaves the rows up
   // to the last flush).
   void
-  History::open_h5(const bool append, const double restart_time)
+  History::open_h5(const bool append, const double restart_time, const Attributes &attributes)
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     if (append)
@@ -132,8 +134,8 @@ namespace hybeam
         const hid_t space = H5Screate_simple(1, &dims, &maxdims);
         const hid_t props = H5Pcreate(H5P_DATASET_CREATE);
         H5Pset_chunk(props, 1, &chunk);
-        const hid_t d =
-          H5Dcreate2(h5, c.name.c_str(), H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, props, H5P_DEFAULT);
+        const hid_t d = H5Dcreate2(h5, c.name.c_str(), c.integer ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+                                   space, H5P_DEFAULT, props, H5P_DEFAULT);
         H5Pclose(props);
         H5Sclose(space);
         HYBEAM_CHECK_INPUT(d >= 0, "cannot create dataset '", c.name, "' in '", h5_file, "'.");
@@ -141,6 +143,17 @@ namespace hybeam
         HYBEAM_CHECK_INPUT(hdf5::write_string_attribute(d, "unit", hdf5::unit_text(c.unit)),
                            "cannot write the unit of '", c.name, "' in '", h5_file, "'.");
       }
+    std::vector<std::string> names, units;
+    for (const auto &c : cols)
+      {
+        names.push_back(c.name);
+        units.push_back(hdf5::unit_text(c.unit));
+      }
+    bool ok = hdf5::write_string_list_attribute(h5, "columns", names) &&
+              hdf5::write_string_list_attribute(h5, "units", units);
+    for (const auto &[name, value] : attributes)
+      ok = ok && hdf5::write_string_attribute(h5, name, value);
+    HYBEAM_CHECK_INPUT(ok, "cannot write the file attributes of '", h5_file, "'.");
     H5Fflush(h5, H5F_SCOPE_GLOBAL);
   }
 
@@ -149,20 +162,29 @@ namespace hybeam
   {
     if (h5 < 0 || pending.empty())
       return;
-    const hsize_t       n_new = pending.size();
-    const hsize_t       total = h5_rows + n_new;
-    std::vector<double> column(n_new);
+    const hsize_t          n_new = pending.size();
+    const hsize_t          total = h5_rows + n_new;
+    std::vector<double>    column(n_new);
+    std::vector<long long> counts(n_new);
     for (unsigned int c = 0; c < h5_sets.size(); ++c)
       {
         for (hsize_t r = 0; r < n_new; ++r)
-          column[r] = c < pending[r].size() ? pending[r][c] : 0.;
+          {
+            column[r] = c < pending[r].size() ? pending[r][c] : 0.;
+            counts[r] = std::isfinite(column[r]) ? std::llround(column[r]) : 0;
+          }
         HYBEAM_CHECK_INPUT(H5Dset_extent(h5_sets[c], &total) >= 0, "cannot extend '", cols[c].name,
                            "' in '", h5_file, "' (disk full?).");
         const hid_t fspace = H5Dget_space(h5_sets[c]);
         H5Sselect_hyperslab(fspace, H5S_SELECT_SET, &h5_rows, nullptr, &n_new, nullptr);
-        const hid_t  mspace = H5Screate_simple(1, &n_new, nullptr);
+        const hid_t mspace = H5Screate_simple(1, &n_new, nullptr);
+        // Counts from memory as integers; HDF5 converts to the dataset's
+        // type (a history.h5 of an older build continued by a restart may
+        // hold them as doubles).
         const herr_t status =
-          H5Dwrite(h5_sets[c], H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, column.data());
+          cols[c].integer ?
+            H5Dwrite(h5_sets[c], H5T_NATIVE_LLONG, mspace, fspace, H5P_DEFAULT, counts.data()) :
+            H5Dwrite(h5_sets[c], H5T_NATIVE_DOUBLE, mspace, fspace, H5P_DEFAULT, column.data());
         H5Sclose(mspace);
         H5Sclose(fspace);
         HYBEAM_CHECK_INPUT(status >= 0, "writing '", h5_file, "' failed (disk full?).");

@@ -6,10 +6,14 @@
 #include <deal.II/base/parameter_handler.h>
 
 #include <hybeam/core/exceptions.h>
+#include <hybeam/core/parameters.h>
 #include <hybeam/coupling/case.h>
 #include <hybeam/io/run_folder.h>
 
 #include "study_runner.h"
+
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -78,58 +82,40 @@ namespace hybeam
     {
       dealii::ParameterHandler prm;
       declare_case_parameters(prm);
-      std::ostringstream text;
-      prm.print_parameters(text, dealii::ParameterHandler::OutputStyle::ShortPRM);
-      std::vector<std::string> paths, sections;
-      std::istringstream       in(text.str());
-      std::string              line;
-      while (std::getline(in, line))
-        {
-          const auto first = line.find_first_not_of(" \t");
-          if (first == std::string::npos)
-            continue;
-          line = line.substr(first);
-          if (line.rfind("subsection ", 0) == 0)
-            sections.push_back(line.substr(11));
-          else if (line == "end")
-            {
-              if (!sections.empty())
-                sections.pop_back();
-            }
-          else if (line.rfind("set ", 0) == 0)
-            {
-              std::string name = line.substr(4, line.find('=') - 4);
-              while (!name.empty() && name.back() == ' ')
-                name.pop_back();
-              std::string path;
-              for (const auto &s : sections)
-                path += s + "/";
-              paths.push_back(path + name);
-            }
-        }
-      return paths;
+      return prm::entry_paths(prm);
     }
 
     std::string
     resolve_parameter_path(const std::string &key, const std::string &option)
     {
-      const auto               paths = parameter_paths();
-      std::vector<std::string> matches;
-      for (const auto &p : paths)
+      return prm::resolve_entry_path(parameter_paths(), key, option + " '" + key + "'");
+    }
+
+    std::string
+    parameter_unit(const std::string &path)
+    {
+      dealii::ParameterHandler prm;
+      declare_case_parameters(prm);
+      std::ostringstream text;
+      prm.print_parameters(text, dealii::ParameterHandler::OutputStyle::JSON);
+      boost::property_tree::ptree tree;
+      std::istringstream          in(text.str());
+      boost::property_tree::read_json(in, tree);
+      const boost::property_tree::ptree *node  = &tree;
+      std::size_t                        begin = 0;
+      while (node && begin <= path.size())
         {
-          if (p == key)
-            return p;
-          if (p.size() > key.size() && p.compare(p.size() - key.size(), key.size(), key) == 0 &&
-              p[p.size() - key.size() - 1] == '/')
-            matches.push_back(p);
+          const std::size_t end = std::min(path.find('/', begin), path.size());
+          const auto        it  = node->find(path.substr(begin, end - begin));
+          node                  = it == node->not_found() ? nullptr : &it->second;
+          begin                 = end + 1;
         }
-      HYBEAM_CHECK_INPUT(!matches.empty(), option, " '", key,
-                         "': there is no case parameter of that name; give its path "
-                         "section/subsection/entry, e.g. geometry/notch/depth (hybeam "
-                         "--print-parameters FILE.prm lists them all).");
-      HYBEAM_CHECK_INPUT(matches.size() == 1, option, " '", key, "' is ambiguous; it may be ",
-                         join(matches, ", "), ".");
-      return matches[0];
+      const std::string doc = node ? node->get("documentation", "") : "";
+      // prm::declare_real and friends end the documentation with " [unit]".
+      const auto open = doc.rfind(" [");
+      if (doc.empty() || doc.back() != ']' || open == std::string::npos)
+        return "";
+      return doc.substr(open + 2, doc.size() - open - 3);
     }
 
     // ------------------------------------------------------------------
@@ -180,6 +166,7 @@ namespace hybeam
                          "hybeam sweep: give at least one --vary section/entry=v1,v2,...");
       // Resolve the keys; no key twice; not the velocity in a velocity search.
       std::vector<std::pair<std::string, std::vector<std::string>>> vary;
+      std::vector<std::string> given_keys, units; // as the user wrote them; SI units
       for (const auto &[key, values] : vary_in)
         {
           const std::string path = resolve_parameter_path(key, "--vary");
@@ -191,6 +178,8 @@ namespace hybeam
                              "striker/velocity; vary something else.");
           HYBEAM_CHECK_INPUT(!values.empty(), "--vary '", key, "' gives no values.");
           vary.emplace_back(path, values);
+          given_keys.push_back(key);
+          units.push_back(parameter_unit(path));
         }
       StudyContext      context(o, out);
       const std::string root = context.study_folder("-sweep");
@@ -212,6 +201,7 @@ namespace hybeam
         std::vector<std::string> values;
         std::vector<std::string> overrides;
         std::string              name;
+        std::string              text; ///< "notch/depth = 0.002 m, ..." (progress lines)
       };
       std::vector<SweepPoint> points(1);
       for (const auto &[path, values] : vary)
@@ -232,7 +222,11 @@ namespace hybeam
         {
           std::string n;
           for (std::size_t k = 0; k < vary.size(); ++k)
-            n += (k ? "_" : "") + safe(columns[k]) + "=" + safe(points[i].values[k]);
+            {
+              n += (k ? "_" : "") + safe(columns[k]) + "=" + safe(points[i].values[k]);
+              points[i].text += (k ? ", " : "") + given_keys[k] + " = " + points[i].values[k] +
+                                (units[k].empty() ? "" : " " + units[k]);
+            }
           if (names.count(n))
             n += "_p" + std::to_string(i);
           names.insert(n);
@@ -261,10 +255,27 @@ namespace hybeam
           << (ballistic ? ", a ballistic-limit search each" : "") << ", " << context.n_jobs()
           << " job(s); results in " << root << std::endl;
 
-      std::ostringstream       csv;
-      std::vector<std::string> header = {"point"};
+      // The table, one row per point: the varied values, then the search
+      // result or the run's figures (sweep.csv and sweep.h5 alike).
+      using Kind = TableColumn::Kind;
+      std::vector<TableColumn> t;
+      t.push_back({"point", "", "the point's folder name below the sweep folder", Kind::text, {}});
+      for (const auto &p : points)
+        t[0].cells.push_back(p.name);
       for (std::size_t k = 0; k < vary.size(); ++k)
-        header.push_back(vary[k].first);
+        {
+          std::vector<std::string> cells;
+          for (const auto &p : points)
+            cells.push_back(p.values[k]);
+          // The CSV names the column by the path alone; its unit is in the HDF5 file.
+          t.push_back(
+            {vary[k].first, "", "case parameter " + vary[k].first, kind_of(cells), cells});
+        }
+      const std::size_t n_varied = t.size();
+      const auto        add      = [&](const std::string &name, const std::string &unit,
+                           const std::string &description, const Kind kind) {
+        t.push_back({name, unit, description, kind, {}});
+      };
       int         worst = exit_ok;
       std::string messages;
       if (ballistic)
@@ -272,29 +283,30 @@ namespace hybeam
           std::vector<SearchJob> searches;
           for (const auto &p : points)
             searches.emplace_back((fs::path(root) / p.name).string(), p.name + "/", p.overrides,
-                                  *ballistic);
+                                  *ballistic, p.text);
           for (const auto &p : points)
             check_striker_enabled(context, p.overrides);
           run_searches(searches, *ballistic, context);
-          for (const auto &h : {"state", "v_low [m/s]", "v_high [m/s]", "critical_velocity [m/s]",
-                                "runs", "message"})
-            header.push_back(h);
-          csv << csv_line(header);
+          add("state", "", "the search's end state", Kind::text);
+          add("v_low", "m/s", "highest velocity at which the beam holds", Kind::number);
+          add("v_high", "m/s", "lowest velocity at which the beam fails", Kind::number);
+          add("critical_velocity", "m/s", "midpoint of the bracket", Kind::number);
+          add("runs", "", "runs of the search", Kind::integer);
+          add("message", "", "the search's result line", Kind::text);
           for (std::size_t i = 0; i < points.size(); ++i)
             {
-              const auto              &s = searches[i];
-              std::string              message;
-              const int                code = search_exit_code(s, *ballistic, message);
-              const bool               ok   = s.search.state() == BracketSearch::State::converged;
-              std::vector<std::string> row  = {points[i].name};
-              row.insert(row.end(), points[i].values.begin(), points[i].values.end());
-              row.push_back(BracketSearch::to_string(s.search.state()));
-              row.push_back(ok ? num(s.search.low()) : "");
-              row.push_back(ok ? num(s.search.high()) : "");
-              row.push_back(ok ? num(s.search.critical()) : "");
-              row.push_back(std::to_string(s.runs.size()));
-              row.push_back(message);
-              csv << csv_line(row);
+              const auto &s = searches[i];
+              std::string message;
+              const int   code = search_exit_code(s, *ballistic, message);
+              const bool  ok   = s.search.state() == BracketSearch::State::converged;
+              const std::vector<std::string> row = {BracketSearch::to_string(s.search.state()),
+                                                    ok ? num(s.search.low()) : "",
+                                                    ok ? num(s.search.high()) : "",
+                                                    ok ? num(s.search.critical()) : "",
+                                                    std::to_string(s.runs.size()),
+                                                    message};
+              for (std::size_t c = 0; c < row.size(); ++c)
+                t[n_varied + c].cells.push_back(row[c]);
               out << message << std::endl;
               if (code != exit_ok)
                 messages += (messages.empty() ? "" : " ") + message;
@@ -305,15 +317,20 @@ namespace hybeam
         {
           std::vector<RunSpec> specs;
           for (const auto &p : points)
-            specs.push_back({root, p.name, p.overrides});
+            specs.push_back({root, p.name, p.overrides, p.text});
           const auto records = context.run(specs);
-          for (const auto &h :
-               {"run", "failure_mode", "through_crack", "perforation", "crack_length [m]",
-                "final_midspan_deflection [m]", "peak_midspan_deflection [m]",
-                "peak_contact_force [N]", "striker_final_velocity [m/s]", "max_plastic_strain",
-                "eroded_cells", "energy_balance_error", "wall_time [s]", "folder"})
-            header.push_back(h);
-          csv << csv_line(header);
+          add("run", "", "the run's status: completed, or its exit code and message", Kind::text);
+          add("failure_mode", "", "summary.json failure_mode ([interim]: by the interim rule)",
+              Kind::text);
+          add("through_crack", "", "true/false (CSV), 1/0 (HDF5); empty/-1: unknown",
+              Kind::integer);
+          add("perforation", "", "true/false (CSV), 1/0 (HDF5); empty/-1: unknown", Kind::integer);
+          add("crack_length", "m", "from summary.json", Kind::number);
+          for (const auto &c : summary_figure_columns())
+            t.push_back(c);
+          add("energy_balance_error", "", "summary.json energy/balance_error", Kind::number);
+          add("wall_time", "s", "wall time of the run", Kind::number);
+          add("folder", "", "the run folder", Kind::text);
           for (std::size_t i = 0; i < points.size(); ++i)
             {
               const RunRecord &r     = records[i];
@@ -330,17 +347,14 @@ namespace hybeam
                   perf             = !op.known ? "" : op.fails ? "true" : "false";
                   crack            = ot.crack_length;
                 }
-              std::vector<std::string> row = {points[i].name};
-              row.insert(row.end(), points[i].values.begin(), points[i].values.end());
-              for (const auto &x :
-                   {r.describe(), mode, through, perf, num(crack),
-                    num(sm.number("final_midspan_deflection")),
-                    num(sm.number("peak_midspan_deflection")), num(sm.number("peak_contact_force")),
-                    num(sm.number("striker_velocity")), num(sm.number("max_plastic_strain")),
-                    num(sm.number("eroded_cells")), num(sm.number("energy/balance_error")),
-                    num(r.wall_time), r.spec.folder()})
+              std::vector<std::string> row = {r.describe(), mode, through, perf, num(crack)};
+              for (const auto &x : summary_figures(sm))
                 row.push_back(x);
-              csv << csv_line(row);
+              for (const auto &x :
+                   {num(sm.number("energy/balance_error")), num(r.wall_time), r.spec.folder()})
+                row.push_back(x);
+              for (std::size_t c = 0; c < row.size(); ++c)
+                t[n_varied + c].cells.push_back(row[c]);
               if (!r.completed())
                 {
                   const int code =
@@ -351,10 +365,34 @@ namespace hybeam
                 }
             }
         }
+      for (auto &c : t)
+        if (c.cells.size() < points.size())
+          c.cells.resize(points.size());
       fs::create_directories(root);
       const std::string table = (fs::path(root) / "sweep.csv").string();
-      write_file_atomically(table, csv.str());
-      out << "wrote " << table << std::endl;
+      write_file_atomically(table, csv_table(t));
+      // HDF5: the varied parameters with their units, true/false as 1/0.
+      for (std::size_t k = 1; k < n_varied; ++k)
+        t[k].unit = units[k - 1];
+      for (auto &c : t)
+        if (c.name == "through_crack" || c.name == "perforation")
+          for (auto &cell : c.cells)
+            cell = cell == "true" ? "1" : cell == "false" ? "0" : "";
+      Hdf5Table h5 = hdf5_table(t, context);
+      h5.set_attribute("kind", std::string(ballistic ? "ballistic-limit sweep" : "sweep"));
+      std::string varied;
+      for (const auto &v : vary)
+        varied += (varied.empty() ? "" : ", ") + v.first;
+      h5.set_attribute("varied", varied);
+      if (ballistic)
+        {
+          h5.set_attribute("criterion", to_string(ballistic->criterion));
+          h5.set_attribute("tolerance", ballistic->tol);
+          h5.set_attribute("tolerance_unit", std::string("m/s"));
+        }
+      const std::string h5_file = (fs::path(root) / "sweep.h5").string();
+      h5.write(h5_file);
+      out << "wrote " << table << " and " << h5_file << std::endl;
       std::vector<std::string> keys;
       for (const auto &v : vary)
         keys.push_back(v.first);
@@ -394,7 +432,7 @@ namespace hybeam
       std::vector<RunSpec> specs;
       for (const auto &m : modes)
         {
-          RunSpec s{root, m, o.overrides};
+          RunSpec s{root, m, o.overrides, "mode = " + m};
           s.overrides.push_back("mode=" + m);
           context.used_parameters(s.overrides); // each mode's case must be valid
           specs.push_back(s);

@@ -2,6 +2,7 @@
 
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/parameters.h>
+#include <hybeam/core/version.h>
 #include <hybeam/coupling/case.h>
 #include <hybeam/io/hdf5_table.h>
 #include <hybeam/io/json.h>
@@ -11,12 +12,14 @@
 #include "study_runner.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -90,6 +93,109 @@ namespace hybeam
       return line + "\n";
     }
 
+    std::string
+    csv_table(const std::vector<TableColumn> &columns)
+    {
+      std::vector<std::string> header;
+      for (const auto &c : columns)
+        header.push_back(c.name + (c.unit.empty() ? "" : " [" + c.unit + "]"));
+      std::string       text = csv_line(header);
+      const std::size_t n    = columns.empty() ? 0 : columns[0].cells.size();
+      for (std::size_t r = 0; r < n; ++r)
+        {
+          std::vector<std::string> row;
+          for (const auto &c : columns)
+            row.push_back(r < c.cells.size() ? c.cells[r] : "");
+          text += csv_line(row);
+        }
+      return text;
+    }
+
+    namespace
+    {
+      bool
+      parse_number(const std::string &text, double &x)
+      {
+        char *end = nullptr;
+        x         = std::strtod(text.c_str(), &end);
+        return !text.empty() && end && *end == '\0';
+      }
+    } // namespace
+
+    TableColumn::Kind
+    kind_of(const std::vector<std::string> &cells)
+    {
+      for (const auto &c : cells)
+        {
+          double x;
+          if (!c.empty() && !parse_number(c, x))
+            return TableColumn::Kind::text;
+        }
+      return TableColumn::Kind::number;
+    }
+
+    std::vector<TableColumn>
+    summary_figure_columns()
+    {
+      using Kind = TableColumn::Kind;
+      return {{"final_midspan_deflection", "m", "from summary.json", Kind::number, {}},
+              {"peak_midspan_deflection", "m", "from summary.json", Kind::number, {}},
+              {"peak_contact_force", "N", "from summary.json", Kind::number, {}},
+              {"striker_final_velocity",
+               "m/s",
+               "summary.json striker_velocity (negative: downward)",
+               Kind::number,
+               {}},
+              {"max_plastic_strain", "", "from summary.json", Kind::number, {}},
+              {"eroded_cells", "", "from summary.json", Kind::integer, {}}};
+    }
+
+    std::vector<std::string>
+    summary_figures(const Summary &s)
+    {
+      std::vector<std::string> cells;
+      for (const char *key :
+           {"final_midspan_deflection", "peak_midspan_deflection", "peak_contact_force",
+            "striker_velocity", "max_plastic_strain", "eroded_cells"})
+        cells.push_back(num(s.number(key)));
+      return cells;
+    }
+
+    Hdf5Table
+    hdf5_table(const std::vector<TableColumn> &columns, const StudyContext &context)
+    {
+      Hdf5Table h5;
+      for (const auto &c : columns)
+        {
+          std::string name = c.name;
+          std::replace(name.begin(), name.end(), '/', '.');
+          if (c.kind == TableColumn::Kind::text)
+            {
+              h5.add_column(name, c.cells, c.unit, c.description);
+              continue;
+            }
+          std::vector<double> numbers;
+          std::vector<int>    integers;
+          for (const auto &cell : c.cells)
+            {
+              double x = std::numeric_limits<double>::quiet_NaN();
+              if (!parse_number(cell, x))
+                x = std::numeric_limits<double>::quiet_NaN();
+              numbers.push_back(x);
+              integers.push_back(std::isfinite(x) ? static_cast<int>(std::lround(x)) : -1);
+            }
+          if (c.kind == TableColumn::Kind::number)
+            h5.add_column(name, numbers, c.unit, c.description);
+          else
+            h5.add_column(name, integers, c.unit, c.description);
+        }
+      h5.set_attribute("case", context.options().case_file);
+      h5.set_attribute("case_name", context.case_name());
+      h5.set_attribute("version", std::string(project_version));
+      h5.set_attribute("git", std::string(git_hash));
+      return h5;
+    }
+
     namespace
     {
       std::string
@@ -144,11 +250,12 @@ namespace hybeam
       dealii::ParameterHandler prm;
       declare_case_parameters(prm);
       read_and_check_case(prm, opts.case_file, opts.overrides);
-      prm.enter_subsection("run");
-      name = prm.get("name");
-      prm.leave_subsection();
-      if (name.empty())
-        name = RunFolder::case_name_from_file(opts.case_file);
+      // The overrides with their full entry paths (a key may be a unique
+      // ending), so that the thread entries below are recognised.
+      const auto paths = prm::entry_paths(prm);
+      for (auto &o : opts.overrides)
+        o = prm::resolve_override(paths, o);
+      name = run_folder_name(opts.case_file, prm);
       // Each child may use cores / jobs threads, unless the user chose.
       const unsigned int threads = std::max(1u, available_cores() / pool.n_jobs());
       for (const std::string path : {"sph/threads", "fem/threads"})
@@ -222,8 +329,21 @@ namespace hybeam
       return r;
     }
 
+    std::string
+    duration_text(const double seconds)
+    {
+      std::ostringstream s;
+      if (seconds < 90.)
+        s << std::llround(std::max(0., seconds)) << " s";
+      else if (seconds < 5400.)
+        s << std::setprecision(2) << seconds / 60. << " min";
+      else
+        s << std::setprecision(2) << seconds / 3600. << " h";
+      return s.str();
+    }
+
     std::vector<RunRecord>
-    StudyContext::run(const std::vector<RunSpec> &specs)
+    StudyContext::run(const std::vector<RunSpec> &specs, const double later_runs)
     {
       std::vector<RunRecord>   records(specs.size());
       std::vector<ChildJob>    jobs;
@@ -234,7 +354,7 @@ namespace hybeam
           if (auto c = cached(spec))
             {
               records[i] = *c;
-              stream << spec.name << ": completed earlier in " << spec.folder() << ", not rerun"
+              stream << spec.label() << ": completed earlier in " << spec.folder() << ", not rerun"
                      << std::endl;
               continue;
             }
@@ -252,10 +372,48 @@ namespace hybeam
         }
       if (jobs.empty())
         return records;
+
+      // Progress: runs of the study so far, this batch, the later ones.
+      using clock = std::chrono::steady_clock;
+      std::map<std::size_t, clock::time_point> running;
+      std::size_t                              done_here = 0;
+      const std::size_t                        first     = runs_finished;
+      const double total  = double(first) + double(jobs.size()) + std::max(0., later_runs);
+      const auto   of_all = [&]() {
+        std::ostringstream t;
+        t << (later_runs > 0. ? "about " : "") << std::llround(total);
+        return t.str();
+      };
+      const auto time_left = [&]() -> std::string {
+        if (runs_finished == 0)
+          return "time left known after the first run";
+        const double mean   = finished_wall / double(runs_finished);
+        const double queued = double(jobs.size() - done_here - running.size());
+        if (queued == 0. && running.empty() && !(later_runs > 0.))
+          return "no run left";
+        double work = mean * (queued + std::max(0., later_runs)), longest = 0.;
+        for (const auto &[j, t0] : running)
+          {
+            const double left =
+              std::max(0., mean - std::chrono::duration<double>(clock::now() - t0).count());
+            work += left;
+            longest = std::max(longest, left);
+          }
+        return "about " + duration_text(std::max(work / double(n_jobs()), longest)) + " left";
+      };
       pool.run(
         jobs,
-        [&](const std::size_t j) { stream << specs[job_of[j]].name << ": started" << std::endl; },
+        [&](const std::size_t j) {
+          running[j] = clock::now();
+          stream << specs[job_of[j]].label() << ": started (run "
+                 << first + done_here + running.size() << " of " << of_all() << " of the study; "
+                 << time_left() << ")" << std::endl;
+        },
         [&](const std::size_t j, const ChildResult &c) {
+          running.erase(j);
+          ++done_here;
+          ++runs_finished;
+          finished_wall += c.wall_time;
           RunRecord &r           = records[job_of[j]];
           r.exit_code            = c.exit_code;
           r.term_signal          = c.term_signal;
@@ -274,8 +432,9 @@ namespace hybeam
               {
                 r.status = "unreadable summary";
               }
-          stream << r.spec.name << ": " << r.describe() << " (" << short_num(c.wall_time) << " s)"
-                 << std::endl;
+          stream << r.spec.label() << ": " << r.describe() << " (" << short_num(c.wall_time)
+                 << " s); study: " << runs_finished << " of " << of_all() << " runs done, "
+                 << time_left() << std::endl;
         });
       return records;
     }
@@ -343,9 +502,11 @@ namespace hybeam
     SearchJob::SearchJob(const std::string              &folder_,
                          const std::string              &label_,
                          const std::vector<std::string> &overrides_,
-                         const BallisticLimitOptions    &b)
+                         const BallisticLimitOptions    &b,
+                         const std::string              &point_)
       : folder(folder_)
       , label(label_)
+      , point(point_)
       , overrides(overrides_)
       , search(b.v_min, b.v_max, b.tol)
     {}
@@ -358,6 +519,7 @@ namespace hybeam
       s.name        = "v_" + search.grid().format(v);
       s.overrides   = overrides;
       s.overrides.push_back("striker/velocity=" + search.grid().format(v));
+      s.point = (point.empty() ? "" : point + ", ") + "v = " + search.grid().format(v) + " m/s";
       return s;
     }
 
@@ -439,6 +601,19 @@ namespace hybeam
             context.out() << s.label << n << ": completed earlier, not rerun" << std::endl;
           }
       }
+
+      // The rounds a search will need after the one it is about to run
+      // (an estimate for the progress lines): k-section narrows the bracket
+      // [low, high] by k + 1 a round until it is at most the tolerance; the
+      // first round of a new search runs the two ends.
+      double
+      rounds_after_this_one(const BracketSearch &s, const unsigned int k)
+      {
+        const double w = s.high() - s.low();
+        const double rounds =
+          w > s.tolerance() ? std::ceil(std::log(w / s.tolerance()) / std::log(k + 1.) - 1e-9) : 0.;
+        return s.state() == BracketSearch::State::ends ? rounds : std::max(0., rounds - 1.);
+      }
     } // namespace
 
     void
@@ -461,11 +636,13 @@ namespace hybeam
               const unsigned int   k = std::max(1u, context.n_jobs() / n_active);
               std::vector<RunSpec> specs;
               std::vector<std::pair<std::size_t, double>> owner;
+              double                                      later = 0.;
               for (std::size_t i = 0; i < searches.size(); ++i)
                 {
                   auto &s = searches[i];
                   if (s.search.finished())
                     continue;
+                  later += k * rounds_after_this_one(s.search, k);
                   for (const double v : s.search.next(k))
                     {
                       specs.push_back(s.spec(v));
@@ -474,7 +651,7 @@ namespace hybeam
                 }
               if (specs.empty())
                 continue; // next() finished a search (grid too coarse to split)
-              const auto records = context.run(specs);
+              const auto records = context.run(specs, later);
               for (std::size_t j = 0; j < records.size(); ++j)
                 {
                   auto &s                 = searches[owner[j].first];
@@ -509,14 +686,41 @@ namespace hybeam
       const BracketSearch &bs  = s.search;
       const std::string    key = summary_key(b.criterion);
 
-      // CSV: one row per evaluated velocity.
-      std::ostringstream csv;
-      csv << csv_line({"velocity [m/s]", "outcome", "run", key, "failure_mode", "crack_length [m]",
-                       "final_midspan_deflection [m]", "peak_midspan_deflection [m]",
-                       "peak_contact_force [N]", "striker_final_velocity [m/s]",
-                       "max_plastic_strain", "eroded_cells", "wall_time [s]", "cached", "folder"});
-      std::vector<double> v, crack, defl, force, wall;
-      std::vector<int>    fails, exit_codes;
+      // The table: one row per evaluated velocity, in the CSV and the HDF5
+      // file alike.
+      using Kind                 = TableColumn::Kind;
+      std::vector<TableColumn> t = {
+        {"velocity", "m/s", "striker velocity of the run", Kind::number, {}},
+        {"outcome",
+         "",
+         "holds, fails (by the criterion) or error (the run did not complete)",
+         Kind::text,
+         {}},
+        {"run", "", "the run's status: completed, or its exit code and message", Kind::text, {}},
+        {key,
+         "",
+         "summary.json " + key + ": 1 true, 0 false, -1 unknown (the run did not complete)",
+         Kind::integer,
+         {}},
+        {"failure_mode",
+         "",
+         "summary.json failure_mode ([interim]: judged by the interim rule)",
+         Kind::text,
+         {}},
+        {"crack_length",
+         "m",
+         "ligament height the crack covers (summary.json crack_length; its crack_path_length is "
+         "the path)",
+         Kind::number,
+         {}},
+        {"wall_time", "s", "wall time of the run", Kind::number, {}},
+        {"cached", "", "1: an earlier run, not rerun; 0: run by this search", Kind::integer, {}},
+        {"folder", "", "the run folder", Kind::text, {}}};
+      {
+        const auto figures = summary_figure_columns(); // after crack_length
+        t.insert(t.begin() + 6, figures.begin(), figures.end());
+      }
+      std::vector<int> fails, exit_codes;
       for (const auto &[vel, r] : s.runs)
         {
           Outcome                     o;
@@ -526,25 +730,29 @@ namespace hybeam
                                                   (res == BracketSearch::Result::fails ? "fails" : "holds");
           const Summary               empty   = Summary::parse("{}", "empty");
           const Summary              &sm      = r.summary ? *r.summary : empty;
-          csv << csv_line({bs.grid().format(vel), outcome, r.describe(),
-                           res == BracketSearch::Result::error ? "" : (o.fails ? "true" : "false"),
-                           o.failure_mode +
-                             (o.interim && res != BracketSearch::Result::error ? " [interim]" : ""),
-                           num(o.crack_length), num(sm.number("final_midspan_deflection")),
-                           num(sm.number("peak_midspan_deflection")),
-                           num(sm.number("peak_contact_force")), num(sm.number("striker_velocity")),
-                           num(sm.number("max_plastic_strain")), num(sm.number("eroded_cells")),
-                           num(r.wall_time), r.cached ? "1" : "0", r.spec.folder()});
-          v.push_back(vel);
+          std::vector<std::string>    row     = {
+                   bs.grid().format(vel),
+                   outcome,
+                   r.describe(),
+            res == BracketSearch::Result::error ? "" : (o.fails ? "true" : "false"),
+                   o.failure_mode + (o.interim && res != BracketSearch::Result::error ? " [interim]" : ""),
+                   num(o.crack_length),
+                   num(r.wall_time),
+            r.cached ? "1" : "0",
+                   r.spec.folder()};
+          const auto figures = summary_figures(sm);
+          row.insert(row.begin() + 6, figures.begin(), figures.end());
+          for (std::size_t c = 0; c < t.size(); ++c)
+            t[c].cells.push_back(row[c]);
           fails.push_back(res == BracketSearch::Result::error ? -1 : (o.fails ? 1 : 0));
           exit_codes.push_back(r.exit_code);
-          crack.push_back(o.crack_length);
-          defl.push_back(sm.number("final_midspan_deflection"));
-          force.push_back(sm.number("peak_contact_force"));
-          wall.push_back(r.wall_time);
         }
       const std::string base = (fs::path(s.folder) / "ballistic_limit").string();
-      write_file_atomically(base + ".csv", csv.str());
+      write_file_atomically(base + ".csv", csv_table(t));
+      // The HDF5 file has the criterion column as an integer: true/false of
+      // the CSV as 1/0.
+      for (auto &cell : t[3].cells)
+        cell = cell == "true" ? "1" : cell == "false" ? "0" : "";
 
       // JSON: the result of the search.
       const bool bracket = bs.state() == BracketSearch::State::converged ||
@@ -565,24 +773,24 @@ namespace hybeam
       j["high_folder"]       = converged ? s.spec(bs.high()).folder() : "";
       write_json_atomically(base + ".json", j);
 
-      // HDF5: the same table as datasets with units, the result as attributes.
-      Hdf5Table h5;
-      h5.add_column("velocity", v, "m/s", "striker velocity of the run");
+      // HDF5: the same table as datasets with units, two more columns
+      // (fails, exit_code), the result as attributes (with "<name>_unit").
+      Hdf5Table h5 = hdf5_table(t, context);
       h5.add_column("fails", fails, "",
                     "1: the run fails by the criterion, 0: it holds, -1: it did not complete");
       h5.add_column("exit_code", exit_codes, "", "exit code of the run");
-      h5.add_column("crack_length", crack, "m",
-                    "ligament height the crack covers (summary.json crack_length; its "
-                    "crack_path_length is the path)");
-      h5.add_column("final_midspan_deflection", defl, "m", "from summary.json");
-      h5.add_column("peak_contact_force", force, "N", "from summary.json");
-      h5.add_column("wall_time", wall, "s", "wall time of the run");
       h5.set_attribute("state", BracketSearch::to_string(bs.state()));
       h5.set_attribute("criterion", to_string(b.criterion));
-      h5.set_attribute("tolerance", b.tol);
-      h5.set_attribute("v_low", bs.low());
-      h5.set_attribute("v_high", bs.high());
-      h5.set_attribute("critical_velocity", bs.critical());
+      for (const auto &[name, value] :
+           {std::pair{"min", b.v_min}, std::pair{"max", b.v_max}, std::pair{"tolerance", b.tol},
+            std::pair{"v_low", bs.low()}, std::pair{"v_high", bs.high()},
+            std::pair{"critical_velocity", bs.critical()}})
+        {
+          h5.set_attribute(name, value);
+          h5.set_attribute(std::string(name) + "_unit", std::string("m/s"));
+        }
+      h5.set_attribute("runs", static_cast<long long>(s.runs.size()));
+      h5.set_attribute("rounds", static_cast<long long>(bs.n_rounds()));
       h5.write(base + ".h5");
 
       context.out() << s.label << "wrote " << base << ".{csv,json,h5}" << std::endl;

@@ -2,6 +2,7 @@
 // the result cache in the run folders, tables, HDF5, plots.
 #pragma once
 
+#include <hybeam/io/hdf5_table.h>
 #include <hybeam/studies/processes.h>
 #include <hybeam/studies/search.h>
 #include <hybeam/studies/studies.h>
@@ -23,8 +24,16 @@ namespace hybeam
       std::string              output_root;
       std::string              name;
       std::vector<std::string> overrides; ///< the study's --set plus this run's own
+      /// What the run stands for in the study, for the progress lines
+      /// ("notch/depth = 0.002 m, v = 19.1 m/s", "mode = fem"); empty: the name.
+      std::string point;
       std::string
       folder() const;
+      std::string
+      label() const
+      {
+        return point.empty() ? name : point;
+      }
     };
 
     /// What became of a run (now or earlier).
@@ -83,9 +92,15 @@ namespace hybeam
       std::vector<std::string>
       child_overrides(const RunSpec &spec) const;
 
-      /// Run the specs (cached ones are not rerun), jobs at a time.
+      /**
+       * Run the specs (cached ones are not rerun), jobs at a time. Each
+       * start and end prints a line naming the run's point, the runs of the
+       * study done and the time left for the whole study, estimated from
+       * the mean wall time of its runs so far; @p later_runs: how many runs
+       * the study expects after these (a search's later rounds).
+       */
       std::vector<RunRecord>
-      run(const std::vector<RunSpec> &specs);
+      run(const std::vector<RunSpec> &specs, double later_runs = 0.);
 
       const StudyOptions &
       options() const
@@ -116,7 +131,15 @@ namespace hybeam
       std::string              exe;
       mutable ProcessPool      pool;
       std::vector<std::string> thread_overrides;
+      // Progress of the whole study: runs finished (not cached) and their
+      // summed wall time.
+      std::size_t runs_finished = 0;
+      double      finished_wall = 0.;
     };
+
+    /// A duration for reading: "42 s", "3.5 min", "1.2 h".
+    std::string
+    duration_text(double seconds);
 
     /// CSV: fields quoted when they hold a comma, a quote or a line break.
     std::string
@@ -128,12 +151,53 @@ namespace hybeam
     std::string
     short_num(double x);
 
+    /**
+     * A column of a study table, written to the CSV (header "name [unit]",
+     * or "name" without unit) and to the HDF5 file (dataset "name" with '/'
+     * made '.', its unit and description as attributes; number columns as
+     * doubles, NaN for an empty cell; integer columns as ints, -1 for an
+     * empty cell; text as fixed-length strings).
+     */
+    struct TableColumn
+    {
+      enum class Kind
+      {
+        number,
+        integer,
+        text
+      };
+      std::string              name, unit, description;
+      Kind                     kind = Kind::number;
+      std::vector<std::string> cells;
+    };
+    /// The CSV text of @p columns (all of the same length).
+    std::string
+    csv_table(const std::vector<TableColumn> &columns);
+    /// The HDF5 table of @p columns, with the attributes every study table
+    /// has: case (the case file), hybeam version and git revision.
+    Hdf5Table
+    hdf5_table(const std::vector<TableColumn> &columns, const StudyContext &context);
+    /// Kind::number if every cell of @p cells is a number (or empty), else text.
+    TableColumn::Kind
+    kind_of(const std::vector<std::string> &cells);
+
+    /// The run figures both study tables take from summary.json, in this
+    /// order: final and peak midspan deflection, peak contact force, final
+    /// striker velocity, max plastic strain, eroded cells; their columns
+    /// (no cells yet) ...
+    std::vector<TableColumn>
+    summary_figure_columns();
+    /// ... and a run's cells for them.
+    std::vector<std::string>
+    summary_figures(const Summary &s);
+
     /// A ballistic-limit search of one case (a sweep point or the whole
     /// command): its folder, its overrides, the search and its runs.
     struct SearchJob
     {
       std::string                 folder; ///< holds v_<velocity>/ and the tables
       std::string                 label;  ///< for messages
+      std::string                 point;  ///< the sweep point's text (empty: none)
       std::vector<std::string>    overrides;
       BracketSearch               search;
       std::map<double, RunRecord> runs; ///< by velocity
@@ -141,7 +205,8 @@ namespace hybeam
       SearchJob(const std::string              &folder,
                 const std::string              &label,
                 const std::vector<std::string> &overrides,
-                const BallisticLimitOptions    &b);
+                const BallisticLimitOptions    &b,
+                const std::string              &point = "");
       RunSpec
       spec(double v) const;
     };

@@ -51,7 +51,6 @@ bad 2 "span" 's/set span = 0.16/set span = -0.16/'
 bad 2 "geometry/notch/depth = 0.009" 's/set depth = 0.002/set depth = 0.009/'
 bad 2 "outside the free span" 's/set width = 0.001/set width = 0.001\n    set position = 0.0799/'
 bad 2 "clamp length = 0.2" 's/set span = 0.16/set span = 0.16\n  set clamp length = 0.2/'
-bad 2 "run/output interval = 1 s is longer than run/end time" 's/set output interval = 1e-6/set output interval = 1/'
 bad 2 "time step safety factor" 's/set end time = 2e-6/set end time = 2e-6\n  set time step safety factor = 2/'
 bad 2 "unobtainium" 's/set preset = mild-steel/set preset = unobtainium/'
 bad 2 "Young's modulus" 's/set preset = mild-steel/set preset = mild-steel\n  set Young'"'"'s modulus = -5/'
@@ -80,8 +79,8 @@ bad 2 "Invalid format of 'set'" 'raw:set mode\n'
 expect 2 "cannot read the case file 'nothere.prm'" -- "$HYBEAM" nothere.prm
 mkdir -p adir.prm
 expect 2 "'adir.prm' is not a regular file" -- "$HYBEAM" adir.prm --output out --quiet
-expect 2 "no subsection 'nowhere'" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set nowhere/x=1
-expect 2 "you have not yet declared" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set run/x=1
+expect 2 "no case parameter 'nowhere/x'" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set nowhere/x=1
+expect 2 "no case parameter 'run/x'; the closest are" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set run/x=1
 expect 2 "not of the form section/entry=value" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set run
 expect 2 "does not match" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set "geometry/span=wide"
 expect 2 "unknown option '--frobnicate'" -- "$HYBEAM" good.prm --frobnicate

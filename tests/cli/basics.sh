@@ -4,8 +4,8 @@
 source "$(dirname "$0")/lib/common.bash"
 
 expect 0 "Usage:" -- "$HYBEAM" --help
-for c in run check ballistic-limit sweep compare; do
-  expect 0 "hybeam ballistic-limit CASE.prm" -- "$HYBEAM" $c --help
+for c in check ballistic-limit sweep compare; do
+  expect 0 "Usage: hybeam $c CASE.prm" -- "$HYBEAM" $c --help
 done
 expect 0 "hybeam ${HYBEAM_VERSION:-0.}" -- "$HYBEAM" --version
 expect 0 "deal.II 9." -- "$HYBEAM" --version
@@ -53,8 +53,8 @@ grep -Eq "^ *set end time += 2.5e-6" out/small/used_parameters.prm || fail "--se
 grep -Eq "^ *set span += 0.2( |$)" out/small/used_parameters.prm || fail "--set geometry/span not in used_parameters.prm"
 cmp -s small.prm out/small/original.prm || fail "original.prm differs from the input"
 [[ -s out/small/log.txt ]] || fail "log.txt is empty"
-expect 2 "no subsection 'nowhere'" -- "$HYBEAM" small.prm --output out2 --set nowhere/x=1
-expect 2 "you have not yet declared" -- "$HYBEAM" small.prm --output out2 --set run/x=1
+expect 2 "no case parameter 'nowhere/x'" -- "$HYBEAM" small.prm --output out2 --set nowhere/x=1
+expect 2 "no case parameter 'run/x'" -- "$HYBEAM" small.prm --output out2 --set run/x=1
 expect 2 "banana" -- "$HYBEAM" small.prm --output out2 --set mode=banana
 expect 2 "not of the form" -- "$HYBEAM" small.prm --output out2 --set mode
 

@@ -19,7 +19,7 @@ sed 's/set particle spacing *= .*/set particle spacing = 0.006/' "$case_file" > 
 grep -q "particle spacing = 0.006" few_layers.prm || fail "few_layers.prm: no particle spacing entry"
 expect 2 "fewer than 2 particle layers" -- "$HYBEAM" check few_layers.prm --set mode=sph
 expect 2 "fewer than 2 particle layers" -- "$HYBEAM" few_layers.prm --set mode=sph --output out --quiet
-[[ ! -e out/few_layers ]] || fail "the refused run left out/few_layers"
+[[ ! -e out/few_layers-sph && ! -e out/few_layers ]] || fail "the refused run left out/few_layers-sph"
 
 # The hybrid node-spacing rule (an overlap check of the model).
 expect 2 "the FE node spacing in the overlap" -- "$HYBEAM" check "$case_file" \

@@ -56,7 +56,7 @@ def restart_check(mode, case_file, sets, n_rows, stem, tag=None):
     A = run(case_file, *sets, name="A-" + tag)
 
     outB = os.path.join(SCRATCH, "B-" + tag)
-    B = os.path.join(outB, stem)
+    B = os.path.join(outB, run_folder_name(case_file, sets))
     shutil.rmtree(outB, ignore_errors=True)  # no history.csv of an earlier test run
     p = subprocess.Popen([HYBEAM, case_file, "--output", outB, "--overwrite", "--quiet"] + args,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

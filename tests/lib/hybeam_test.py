@@ -38,8 +38,44 @@ def run(case_file, *sets, name=None, expect=0, mpi=0, timeout=1800, extra=()):
         print(p.stdout[-3000:])
         print(stderr_tail(p.stderr))
         raise SystemExit(f"hybeam exited {p.returncode}, expected {expect}")
+    return os.path.join(out, run_folder_name(case_file, sets))
+
+
+def case_mode(case_file):
+    """The mode a case file sets at its top level (fem, the default, if none)."""
+    if case_file.endswith(".json"):
+        with open(case_file) as f:
+            return json.load(f).get("mode", "fem")
+    depth, mode = 0, "fem"
+    with open(case_file) as f:
+        for line in f:
+            words = line.split("#")[0].split()
+            if not words:
+                continue
+            if words[0] == "subsection":
+                depth += 1
+            elif words[0] == "end":
+                depth -= 1
+            elif depth == 0 and words[:2] == ["set", "mode"] and "=" in line:
+                mode = line.split("#")[0].split("=", 1)[1].strip()
+    return mode
+
+
+def run_folder_name(case_file, sets=()):
+    """The run folder's name (docs/user_guide.md, "The run folder"): run/name
+    if set, else the case file's name, followed by -<mode> when a --set
+    mode=... gives another mode than the case file's."""
+    name, mode = None, None
+    for s in sets:
+        key, _, value = s.partition("=")
+        if key == "run/name" and value:
+            name = value
+        elif key == "mode":
+            mode = value.strip()
+    if name:
+        return name
     stem = os.path.splitext(os.path.basename(case_file))[0]
-    return os.path.join(out, stem)
+    return stem if mode is None or mode == case_mode(case_file) else f"{stem}-{mode}"
 
 
 def stderr_tail(text, n=3000):

@@ -37,8 +37,9 @@ expect(2, ["--set 'bogus/entry=1'"], *bl, "--min", "5", "--max", "40", "--tol", 
        "--set", "bogus/entry=1")
 
 sw = ["sweep", CASE]
-expect(2, ["--vary 'notch/dpth'", "geometry/notch/depth"], *sw, "--vary", "notch/dpth=0.001,0.002")
-expect(2, ["--vary 'width' is ambiguous", "geometry/notch/width", "striker/width"],
+expect(2, ["--vary 'notch/dpth'", "the closest are geometry/notch/depth"], *sw, "--vary",
+       "notch/dpth=0.001,0.002")
+expect(2, ["--vary 'width': 'width' is ambiguous", "geometry/notch/width", "striker/width"],
        *sw, "--vary", "width=0.001")
 expect(2, ["sweep point depth=0", "geometry/notch/depth = 0"], *sw, "--vary", "notch/depth=0,0.002")
 expect(2, ["--vary 'notch/depth=0.001,,0.002'", "empty value"], *sw, "--vary", "notch/depth=0.001,,0.002")

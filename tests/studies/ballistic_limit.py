@@ -105,7 +105,8 @@ for name, mtime in sorted(before.items()):
     t.check(f"{name}: completed earlier, not rerun" in q.stdout and
             os.stat(f).st_mtime_ns == mtime,
             f"{name} finished before the interruption is not rerun (log line, mtime unchanged)")
-    t.check(f"{name}: started" not in q.stdout, f"{name} is not started again")
+    t.check(f"v = {name[2:]} m/s: started" not in q.stdout and ": started" in q.stdout,
+            f"{name} is not started again (no 'v = {name[2:]} m/s: started' line, others started)")
 
 for name in ("v_7", "v_11"):
     t.check(f"{name}: interrupted earlier, no result; its folder is removed" in q.stdout and

@@ -83,3 +83,48 @@ TEST(Parameters, BadOverridesNameTheEntry)
   EXPECT_THROW(hybeam::prm::apply_overrides(prm, {"nowhere/x=1"}), hybeam::InputError);
   EXPECT_THROW(hybeam::prm::parse_override("no-equals-sign"), hybeam::InputError);
 }
+
+// The one key rule of --set and --vary: a full path, or a unique ending of
+// one in whole components; refused keys name the closest paths.
+TEST(Parameters, KeysAreFullPathsOrUniqueEndings)
+{
+  ParameterHandler prm;
+  hybeam::declare_case_parameters(prm);
+  hybeam::prm::apply_overrides(prm, {"notch/depth=0.0035", "end time=0.125"});
+  prm.enter_subsection("geometry");
+  prm.enter_subsection("notch");
+  EXPECT_DOUBLE_EQ(prm.get_double("depth"), 0.0035);
+  prm.leave_subsection();
+  prm.leave_subsection();
+  prm.enter_subsection("run");
+  EXPECT_DOUBLE_EQ(prm.get_double("end time"), 0.125);
+  prm.leave_subsection();
+
+  const auto paths = hybeam::prm::entry_paths(prm);
+  EXPECT_EQ(hybeam::prm::resolve_entry_path(paths, "geometry/notch/depth", "k"),
+            "geometry/notch/depth");
+  EXPECT_EQ(hybeam::prm::resolve_override(paths, "notch/depth=1"), "geometry/notch/depth=1");
+  const auto message = [&](const std::string &key) {
+    try
+      {
+        hybeam::prm::resolve_entry_path(paths, key, "--set '" + key + "=1'");
+      }
+    catch (const hybeam::InputError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string("accepted");
+  };
+  // A part of a component is no ending.
+  EXPECT_NE(message("otch/depth")
+              .find("no case parameter 'otch/depth'; the closest are "
+                    "geometry/notch/depth"),
+            std::string::npos)
+    << message("otch/depth");
+  EXPECT_NE(message("width").find("'width' is ambiguous; it may be geometry/notch/width, "
+                                  "striker/width"),
+            std::string::npos)
+    << message("width");
+  EXPECT_EQ(hybeam::prm::closest_entry_paths(paths, "notch/dpth", 1),
+            std::vector<std::string>{"geometry/notch/depth"});
+}

@@ -106,12 +106,43 @@ namespace hybeam
     check_numbers(const ParameterHandler &prm);
 
     /**
-     * Apply command-line overrides "section/sub/entry=value" after the case
-     * file has been read. Throws InputError naming the override if the entry
-     * does not exist or the value is not allowed.
+     * Apply command-line overrides "key=value" after the case file has been
+     * read; the key names an entry as resolve_entry_path() says. Throws
+     * InputError naming the override if the key names no entry (with the
+     * closest entry paths), more than one, or the value is not allowed.
      */
     void
     apply_overrides(ParameterHandler &prm, const std::vector<std::string> &overrides);
+
+    /// Every entry of @p prm as its path "section/sub/entry", in the order
+    /// deal.II prints them.
+    std::vector<std::string>
+    entry_paths(const ParameterHandler &prm);
+
+    /**
+     * The one key rule of --set and --vary: a key names the entry whose full
+     * path it is ("geometry/notch/depth"), or else the one entry whose path
+     * ends in "/" + key (whole components: "notch/depth", "depth" if no other
+     * entry is called so). Returns the full path; InputError starting with
+     * @p what otherwise, naming the key and the closest full paths (no
+     * entry) or every candidate (ambiguous).
+     */
+    std::string
+    resolve_entry_path(const std::vector<std::string> &paths,
+                       const std::string              &key,
+                       const std::string              &what);
+
+    /// "key=value" with the key resolved to its full path (resolve_entry_path;
+    /// messages name the override as --set 'key=value').
+    std::string
+    resolve_override(const std::vector<std::string> &paths, const std::string &text);
+
+    /// The @p n entry paths closest to @p key (edit distance to their last
+    /// components, as many as the key has), closest first.
+    std::vector<std::string>
+    closest_entry_paths(const std::vector<std::string> &paths,
+                        const std::string              &key,
+                        unsigned int                    n);
 
     /// Split "a/b/c=value" into ({"a","b"}, "c", "value"); throws InputError
     /// if there is no '='.

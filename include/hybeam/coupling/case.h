@@ -40,6 +40,21 @@ namespace hybeam
   std::string
   check_case_setup(dealii::ParameterHandler &prm);
 
+  /**
+   * The name of a case's run folder below the output folder: run/name if it
+   * is set, else the case file's name without extension, followed by
+   * "-<mode>" when the mode in @p prm (the case with its overrides) is not
+   * the one the case file itself sets, so that `--set mode=fem` on a hybrid
+   * case does not run into the hybrid run's folder.
+   */
+  std::string
+  run_folder_name(const std::string &case_file, dealii::ParameterHandler &prm);
+
+  /// Empty, or the note a run logs when run/output interval is longer than
+  /// run/end time and so is taken as the end time (CaseSettings clamps it).
+  std::string
+  output_interval_note(dealii::ParameterHandler &prm);
+
   /// Run a case from start to end (or restart). Returns the exit code.
   int
   run_case(const std::string &case_file, const RunOptions &options);

@@ -94,6 +94,13 @@ namespace hybeam
     /// the screen at the end of the run.
     void
     show_timings(bool on_screen);
+    /// The case file, recorded in history.h5 and summary.json ("run").
+    void
+    set_case_file(const std::string &case_file);
+    /// "result: <failure mode>, N broken springs, M eroded cells" of the
+    /// last summary.json written (empty before).
+    const std::string &
+    result_line() const;
 
     const StepReport &
     last_report() const

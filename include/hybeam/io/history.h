@@ -3,6 +3,7 @@
 #include <chrono>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace hybeam
@@ -28,16 +29,24 @@ namespace hybeam
     {
       std::string name;
       std::string unit;
+      /// A count (step, eroded cells, broken springs): a 64-bit integer
+      /// dataset in history.h5 (the value given is rounded).
+      bool integer = false;
     };
+    /// Text attributes of history.h5 (name, value): what the run is.
+    using Attributes = std::vector<std::pair<std::string, std::string>>;
 
     /// @p csv_file and @p h5_file (empty: no HDF5). @p append: continue an
     /// existing history (restart); rows with time greater than
-    /// @p restart_time are dropped first.
+    /// @p restart_time are dropped first. A new history.h5 gets the
+    /// @p attributes and, as string-list attributes, "columns" and "units"
+    /// (the column names and their units, "1" for none) in column order.
     History(const std::string         &csv_file,
             const std::string         &h5_file,
             const std::vector<Column> &columns,
             bool                       append       = false,
-            double                     restart_time = 0.);
+            double                     restart_time = 0.,
+            const Attributes          &attributes   = {});
     ~History();
 
     void
@@ -59,7 +68,7 @@ namespace hybeam
 
   private:
     void
-    open_h5(bool append, double restart_time);
+    open_h5(bool append, double restart_time, const Attributes &attributes);
     void
     write_h5_rows();
 
