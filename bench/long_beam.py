@@ -36,7 +36,7 @@ for r in [int(x) for x in a.ratios.split(",")]:
         name = f"LH{r}-{mode}"
         cmd = [a.hybeam, case, "--output", os.path.join(a.out, name), "--overwrite", "--quiet",
                "--set", f"mode={mode}", "--set", f"geometry/span={r * H}",
-               "--set", "run/output interval=0.0003"]
+               "--set", "run/output interval=0.0003", "--set", "run/name=long_beam"]
         if a.end_time:
             cmd += ["--set", f"run/end time={a.end_time}"]
         t0 = time.time()

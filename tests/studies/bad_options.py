@@ -50,8 +50,9 @@ expect(2, ["--max-end-time = '1e-3s'", "not a number"], *sw, "--vary", "notch/de
        "--max-end-time", "1e-3s")
 expect(2, ["--max-end-time = 0.0002 s", "run/end time = 0.0004 s"], *sw, "--vary",
        "notch/depth=0.001", "--max-end-time", "0.0002")
-expect(2, ["--vary 'notch/dpth'", "geometry/notch/depth"], *sw, "--vary", "notch/dpth=0.001,0.002")
-expect(2, ["--vary 'width' is ambiguous", "geometry/notch/width", "striker/width"],
+expect(2, ["--vary 'notch/dpth'", "the closest are geometry/notch/depth"], *sw, "--vary",
+       "notch/dpth=0.001,0.002")
+expect(2, ["--vary 'width': 'width' is ambiguous", "geometry/notch/width", "striker/width"],
        *sw, "--vary", "width=0.001")
 expect(2, ["sweep point depth=0", "geometry/notch/depth = 0"], *sw, "--vary", "notch/depth=0,0.002")
 expect(2, ["--vary 'notch/depth=0.001,,0.002'", "empty value"], *sw, "--vary", "notch/depth=0.001,,0.002")
