@@ -99,7 +99,9 @@ endforeach()
 # cases, io tests and the shorter physics and studies tests; the physics
 # tests below, each minutes long there, are left out (their solvers run in
 # the tests that stay: the other SPH Google Tests, fuzz (FE), io.restart (all
-# modes), coupling.pulse (hybrid), fem.mpi_consistency (FE on 2 ranks)).
+# modes), coupling.pulse (hybrid), fem.mpi_consistency (FE on 2 ranks); the
+# study drivers in studies.ballistic_limit, studies.compare and the unit
+# tests of the search).
 # sph.test_sph_waves (bar wave and oscillating plate, both neighbour modes)
 # alone takes about 16 minutes there. `ctest -LE slow` in the sanitized build runs
 # them all.
@@ -108,7 +110,8 @@ set(_not_sanitize_label
   fem.cantilever fem.clamped_beam fem.jaw_clamp fem.notched_beam_failure fem.threads
   fem.one_point_q1 fem.clamped_beam_perfectly_plastic
   coupling.notched_beam coupling.three_modes coupling.vibration
-  studies.sweep_notch_depth studies.failure_modes)
+  studies.sweep_notch_depth studies.failure_modes
+  studies.finished_impacts studies.compare_can_fail studies.tables_and_progress)
 get_property(_all_tests DIRECTORY PROPERTY TESTS)
 foreach(_t ${_all_tests})
   if(NOT _t IN_LIST _not_sanitize_label)
