@@ -1,6 +1,6 @@
-// Explicit FE cost per element-step (issue 4): one velocity-Verlet step
+// Explicit FE cost per element-step: one velocity-Verlet step
 // (kick, drift, internal forces with the material update at every
-// quadrature point, kick) on the clamped-beam mesh of PHYSICS.md §7
+// quadrature point, kick) on the clamped-beam mesh of cases/fem_clamped_beam
 // (span 160 mm, thickness 8 mm, 4 elements through the thickness), 2D plane
 // stress, Johnson-Cook plasticity (Weldox 460E preset), one MPI rank, one
 // thread (fem/threads = 1; one variant with 2 threads). Two states:

@@ -1,4 +1,4 @@
-// Benchmarks of the SPH side (issue 5): ns per particle-step of one full
+// Benchmarks of the SPH side: ns per particle-step of one full
 // velocity-Verlet step (kick, drift, compute_forces with the Johnson-Cook
 // material update, kick) for the 2D pseudo-spring network and for the
 // full-support neighbour mode, on 1 and 2 threads. Results: bench/README.md.

@@ -1,5 +1,5 @@
-// Parameters of the SPH side: subsection "sph" of a case (PHYSICS.md §1,
-// docs/theory_sph.md). Every length is in metres.
+// Parameters of the SPH side: subsection "sph" of a case
+// (docs/theory_sph.md). Every length is in metres.
 
 #include <hybeam/core/exceptions.h>
 #include <hybeam/core/parameters.h>

@@ -1,5 +1,4 @@
-// Pseudo-spring SPH (PHYSICS.md §1; formulas and choices in
-// docs/theory_sph.md): lattice, spring network, rates, damage on springs,
+// Pseudo-spring SPH (formulas and choices in docs/theory_sph.md): lattice, spring network, rates, damage on springs,
 // contact, time stepping. Deterministic threading: see thread_pool.h.
 
 #include <deal.II/base/symmetric_tensor.h>

@@ -825,7 +825,11 @@ namespace hybeam
          "the path)",
          Kind::number,
          {}},
-        {"impact_finished", "", "summary.json impact/finished: 1 true, 0 false", Kind::integer, {}},
+        {"impact_finished",
+         "",
+         "summary.json impact/finished: true/false (CSV), 1/0 (HDF5)",
+         Kind::integer,
+         {}},
         {"impact",
          "",
          "why the impact is (not) finished (summary.json impact/reason)",
@@ -863,7 +867,7 @@ namespace hybeam
                                                    o.failure_mode +
                                                      (o.interim && !no_result ? " [interim]" : ""),
                                                    num(o.crack_length),
-                                          no_result ? "" : (o.impact_finished ? "1" : "0"),
+                                          no_result ? "" : (o.impact_finished ? "true" : "false"),
                                           no_result ? "" : o.impact_reason,
                                                    num(sm.number("time")),
                                                    std::to_string(r.continued),
@@ -882,10 +886,12 @@ namespace hybeam
         }
       const std::string base = (fs::path(s.folder) / "ballistic_limit").string();
       write_file_atomically(base + ".csv", csv_table(t));
-      // The HDF5 file has the criterion column as an integer: true/false of
-      // the CSV as 1/0.
-      for (auto &cell : t[3].cells)
-        cell = cell == "true" ? "1" : cell == "false" ? "0" : "";
+      // The HDF5 file has the criterion column and impact_finished as
+      // integers: true/false of the CSV as 1/0.
+      for (auto &c : t)
+        if (&c == &t[3] || c.name == "impact_finished")
+          for (auto &cell : c.cells)
+            cell = cell == "true" ? "1" : cell == "false" ? "0" : "";
 
       // JSON: the result of the search.
       const bool bracket = bs.state() == BracketSearch::State::converged ||

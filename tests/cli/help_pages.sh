@@ -65,13 +65,15 @@ expect 0 "" -- "$HYBEAM" "$case_file" --output set_full --quiet "${tiny[@]}" --s
 cmp -s <(grep -v '^#' set_short/small_notched_beam/used_parameters.prm) \
        <(grep -v '^#' set_full/small_notched_beam/used_parameters.prm) ||
   fail "--set notch/depth and --set geometry/notch/depth give different used_parameters.prm"
-expect 0 "wrote" -- "$HYBEAM" sweep "$case_file" --output vary_short --jobs 1 "${tiny[@]}" \
-  --vary notch/depth=0.0015
+# (A run this short ends before its impact does: the sweep continues it up
+# to its maximum end time, writes its table and then says so, exit 2.)
+expect 2 "raise --max-end-time" -- "$HYBEAM" sweep "$case_file" --output vary_short --jobs 1 \
+  "${tiny[@]}" --vary notch/depth=0.0015
 grep -Eq '^ *set depth += 0.0015' vary_short/small_notched_beam-sweep/depth=0.0015/used_parameters.prm ||
   fail "--vary notch/depth=0.0015 is not in the point's used_parameters.prm"
 # A study's --set takes a short key too.
-expect 0 "wrote" -- "$HYBEAM" sweep "$case_file" --output study_set --jobs 1 "${tiny[@]}" \
-  --set notch/width=0.0015 --vary notch/depth=0.0015
+expect 2 "raise --max-end-time" -- "$HYBEAM" sweep "$case_file" --output study_set --jobs 1 \
+  "${tiny[@]}" --set notch/width=0.0015 --vary notch/depth=0.0015
 grep -Eq '^ *set width += 0.0015' study_set/small_notched_beam-sweep/depth=0.0015/used_parameters.prm ||
   fail "a study's --set notch/width=0.0015 is not in the point's used_parameters.prm"
 

@@ -23,8 +23,10 @@ expect 2 "already holds results" -- "$HYBEAM" "$hybrid_case" --output out --quie
 expect 0 "" -- "$HYBEAM" "$hybrid_case" --output out --quiet "${short[@]}" --set mode=fem --set run/name=mine
 [[ -f out/mine/summary.json && ! -e out/mine-fem ]] || fail "run/name=mine did not give out/mine"
 # A study's folder follows the same rule.
-expect 0 "" -- "$HYBEAM" sweep "$hybrid_case" --output study --jobs 1 "${short[@]}" --set mode=fem \
-  --vary striker/velocity=10
+# (The short run ends before its impact does: the sweep continues it up to
+# its maximum end time and then says so, exit 2, with the point in place.)
+expect 2 "raise --max-end-time" -- "$HYBEAM" sweep "$hybrid_case" --output study --jobs 1 \
+  "${short[@]}" --set mode=fem --vary striker/velocity=10
 [[ -f study/notched_beam-fem-sweep/velocity=10/summary.json ]] ||
   fail "the sweep with --set mode=fem is not in study/notched_beam-fem-sweep"
 

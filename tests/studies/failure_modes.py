@@ -215,11 +215,12 @@ def torn_at_supports(s, ev, what):
 # tears (Jones, Structural Impact; mode II, tensile tearing at the supports,
 # of clamped beams under impulsive loads, Menkes & Opat 1973).
 # The default-resolution case tears there too (cases/flawless_beam/README.md).
-# Hybrid: the eroded FE cells are 2 mm, the bins 1 mm (the particle spacing).
+# Hybrid: the eroded FE cells (one-point Q1 on the nodes of the case's Q2
+# cells) are 1 mm, as the bins (the particle spacing).
 s, ev = run("tearing", FLAWLESS, 40, 0.0012)
 label(s, "tearing at support", True, True)
 torn_at_supports(s, ev, "hybrid")
-points_agree(s, ev, 4)
+points_agree(s, ev, 1)  # one-point Q1 segments: one output cell per cell
 
 # 6. Tearing with FE only: a wide flat striker (40 mm) spreads the load
 # along the span, so the support moments are the largest and no hinge forms

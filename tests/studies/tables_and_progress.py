@@ -99,8 +99,10 @@ for v in ("5", "65"):
                       r"done, about [\d.]+ (s|min|h) left$", screen, re.M),
             f"ballistic-limit: an end line names v = {v} m/s, the runs done and the time left")
 
-# 2. A plain sweep of two notch depths.
-out, screen = study("sweep", "--vary", "notch/depth=0.001,0.002")
+# 2. A plain sweep of two notch depths. At 20 us the impacts have not
+# finished: the sweep continues each point up to its maximum end time
+# (4 x 20 us), writes its tables and then says so (exit 2).
+out, screen = study("sweep", "--vary", "notch/depth=0.001,0.002", expect=2)
 root = os.path.join(out, "small_notched_beam-sweep")
 check_h5_against_csv(os.path.join(root, "sweep.h5"), os.path.join(root, "sweep.csv"),
                      units_wanted={"geometry/notch/depth": "m"})
@@ -114,9 +116,9 @@ with h5py.File(os.path.join(root, "sweep.h5"), "r") as h:
 for d in ("0.001", "0.002"):
     t.check(re.search(rf"^notch/depth = {d} m: started \(run [12] of 2 of the study; ", screen, re.M),
             f"sweep: a start line names notch/depth = {d} m")
-    t.check(re.search(rf"^notch/depth = {d} m: completed \([\d.e+-]+ s\); study: (1 of 2 runs done, "
-                      r"about [\d.]+ (s|min|h) left|2 of 2 runs done, no run left)$", screen, re.M),
-            f"sweep: an end line names notch/depth = {d} m, the runs done of 2 and the time left")
+    t.check(re.search(rf"^notch/depth = {d} m: completed \([\d.e+-]+ s\); study: (\d+ of \d+ runs done, "
+                      r"about [\d.]+ (s|min|h) left|(\d+) of \3 runs done, no run left)$", screen, re.M),
+            f"sweep: an end line names notch/depth = {d} m, the runs done and the time left")
 
 # 3. A sweep of ballistic-limit searches and a compare: the point of each run.
 out, screen = study("sweep", "--vary", "notch/depth=0.001,0.002", "--ballistic-limit",

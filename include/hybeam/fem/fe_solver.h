@@ -27,7 +27,7 @@
 namespace hybeam
 {
   /**
-   * Explicit total-Lagrangian finite elements at finite strain (PHYSICS.md §3).
+   * Explicit total-Lagrangian finite elements at finite strain (docs/theory_fem.md).
    *
    * FESystem of FE_Q(p) on Gauss-Lobatto points, lumped mass from nodal
    * quadrature, F = I + Grad u at each quadrature point, L = dF/dt F^-1 into
@@ -37,7 +37,7 @@ namespace hybeam
    * FE side, the SPH side and the striker with one global time step.
    *
    * The element loop works on precomputed reference shape-function
-   * gradients and stores the per-quadrature-point material state (issue 4).
+   * gradients and stores the per-quadrature-point material state.
    */
   template <int dim>
   class FESolver : public Body

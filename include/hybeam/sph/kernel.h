@@ -7,7 +7,8 @@ namespace hybeam
 {
   namespace sph
   {
-    /// Smoothing kernels of the SPH side (PHYSICS.md §1), both with support 2h.
+    /// Smoothing kernels of the SPH side, both with support 2h
+    /// (docs/theory_sph.md).
     enum class KernelType
     {
       cubic_spline, ///< cubic B-spline (Monaghan & Lattanzio 1985), the default

@@ -24,8 +24,8 @@
 namespace hybeam
 {
   /**
-   * Pseudo-spring SPH for the impact and notch zone (PHYSICS.md §1,
-   * formulas and choices in docs/theory_sph.md).
+   * Pseudo-spring SPH for the impact and notch zone (formulas and
+   * choices in docs/theory_sph.md).
    *
    * Updated-Lagrangian SPH in which each particle interacts only with its
    * immediate neighbours of the initial lattice (offsets in {-1,0,1}^dim:
