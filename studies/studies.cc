@@ -392,11 +392,8 @@ namespace hybeam
           for (const auto &c : summary_figure_columns())
             t.push_back(c);
           add("energy_balance_error", "", "summary.json energy/balance_error", Kind::number);
-          add("impact_finished", "", "summary.json impact/finished: true/false (CSV), 1/0 (HDF5)",
-              Kind::integer);
-          add("end_time", "s", "the time the run reached (summary.json time)", Kind::number);
-          add("continued", "", "how often the run was continued to finish its impact",
-              Kind::integer);
+          for (const auto &c : impact_columns())
+            t.push_back(c);
           add("wall_time", "s", "wall time of the run", Kind::number);
           add("folder", "", "the run folder", Kind::text);
           for (std::size_t i = 0; i < points.size(); ++i)
@@ -418,9 +415,10 @@ namespace hybeam
               std::vector<std::string> row = {r.describe(), mode, through, perf, num(crack)};
               for (const auto &x : summary_figures(sm))
                 row.push_back(x);
-              for (const auto &x : {num(sm.number("energy/balance_error")),
-                                    sm.text("impact/finished"), num(sm.number("time")),
-                                    std::to_string(r.continued), num(r.wall_time), r.spec.folder()})
+              row.push_back(num(sm.number("energy/balance_error")));
+              for (const auto &x : impact_cells(r))
+                row.push_back(x);
+              for (const auto &x : {num(r.wall_time), r.spec.folder()})
                 row.push_back(x);
               for (std::size_t c = 0; c < row.size(); ++c)
                 t[n_varied + c].cells.push_back(row[c]);

@@ -161,6 +161,32 @@ namespace hybeam
       return cells;
     }
 
+    std::vector<TableColumn>
+    impact_columns()
+    {
+      using Kind = TableColumn::Kind;
+      return {{"impact_finished",
+               "",
+               "summary.json impact/finished: true/false (CSV), 1/0 (HDF5)",
+               Kind::integer,
+               {}},
+              {"end_time", "s", "the time the run reached (summary.json time)", Kind::number, {}},
+              {"continued",
+               "",
+               "how often the run was continued to finish its impact",
+               Kind::integer,
+               {}}};
+    }
+
+    std::vector<std::string>
+    impact_cells(const RunRecord &r)
+    {
+      if (!r.summary)
+        return {"", "", std::to_string(r.continued)};
+      return {r.summary->text("impact/finished"), num(r.summary->number("time")),
+              std::to_string(r.continued)};
+    }
+
     Hdf5Table
     hdf5_table(const std::vector<TableColumn> &columns, const StudyContext &context)
     {
@@ -825,21 +851,10 @@ namespace hybeam
          "the path)",
          Kind::number,
          {}},
-        {"impact_finished",
-         "",
-         "summary.json impact/finished: true/false (CSV), 1/0 (HDF5)",
-         Kind::integer,
-         {}},
         {"impact",
          "",
          "why the impact is (not) finished (summary.json impact/reason)",
          Kind::text,
-         {}},
-        {"end_time", "s", "the time the run reached (summary.json time)", Kind::number, {}},
-        {"continued",
-         "",
-         "how often the run was continued to finish its impact",
-         Kind::integer,
          {}},
         {"wall_time", "s", "wall time of the run", Kind::number, {}},
         {"cached", "", "1: an earlier run, not rerun; 0: run by this search", Kind::integer, {}},
@@ -847,6 +862,8 @@ namespace hybeam
       {
         const auto figures = summary_figure_columns(); // after crack_length
         t.insert(t.begin() + 6, figures.begin(), figures.end());
+        const auto impact = impact_columns(); // before the impact's reason
+        t.insert(t.end() - 4, impact.begin(), impact.end());
       }
       std::vector<int> fails, exit_codes;
       for (const auto &[vel, r] : s.runs)
@@ -867,15 +884,14 @@ namespace hybeam
                                                    o.failure_mode +
                                                      (o.interim && !no_result ? " [interim]" : ""),
                                                    num(o.crack_length),
-                                          no_result ? "" : (o.impact_finished ? "true" : "false"),
                                           no_result ? "" : o.impact_reason,
-                                                   num(sm.number("time")),
-                                                   std::to_string(r.continued),
                                                    num(r.wall_time),
                                           r.cached ? "1" : "0",
                                                    r.spec.folder()};
           const auto                  figures   = summary_figures(sm);
           row.insert(row.begin() + 6, figures.begin(), figures.end());
+          const auto impact = impact_cells(r);
+          row.insert(row.end() - 4, impact.begin(), impact.end());
           for (std::size_t c = 0; c < t.size(); ++c)
             t[c].cells.push_back(row[c]);
           fails.push_back(no_result                                ? -1 :

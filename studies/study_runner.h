@@ -219,6 +219,13 @@ namespace hybeam
     /// ... and a run's cells for them.
     std::vector<std::string>
     summary_figures(const Summary &s);
+    /// Whether the run's impact finished, the time it reached and how often
+    /// the study continued it (docs/studies.md): their columns ...
+    std::vector<TableColumn>
+    impact_columns();
+    /// ... and a run's cells for them.
+    std::vector<std::string>
+    impact_cells(const RunRecord &r);
 
     /// A ballistic-limit search of one case (a sweep point or the whole
     /// command): its folder, its overrides, the search and its runs.
