@@ -239,6 +239,9 @@ namespace hybeam
     std::string  limiter;
     const double dt0 = time_step(&limiter);
     info << " global " << dt0 << " s (set by " << limiter << ")";
+    if (const unsigned int n = substeps(dt0); n > 1)
+      info << "; multi-time-stepping: the FE step is " << n << " SPH substeps "
+           << "(hybrid/maximum substeps = " << hybrid_params.maximum_substeps << ")";
     setup_text = info.str();
     if (log)
       *log << setup_text << std::endl;
@@ -273,7 +276,59 @@ namespace hybeam
               *limiter = b->name();
           }
       }
+    // Multi-time-stepping: the FE step is a power-of-two multiple n of the
+    // window's (SPH and striker) step, cut to the FE's own stable step.
+    if (fe && coupling)
+      if (const unsigned int n = substeps_within(fe->stable_time_step()); n > 1)
+        {
+          const double dt_window = window_time_step();
+          dt                     = std::min(fe->stable_time_step(), n * dt_window);
+          if (limiter)
+            *limiter = (dt < n * dt_window ? "fem / " : "sph x ") + std::to_string(n);
+        }
     return dt;
+  }
+
+  template <int dim>
+  double
+  Model<dim>::window_time_step() const
+  {
+    double dt = std::numeric_limits<double>::infinity();
+    for (const Body *b : body_list)
+      if (b != fe.get())
+        dt = std::min(dt, b->stable_time_step());
+    return dt;
+  }
+
+  template <int dim>
+  unsigned int
+  Model<dim>::substeps_within(const double dt_fe) const
+  {
+    if (!coupling || hybrid_params.maximum_substeps < 2)
+      return 1;
+    // n the power of two nearest to dt_fe / dt_window (on a log scale): a
+    // ratio just below 2 still gives two substeps, each within the window's
+    // step, rather than one FE step per window step.
+    const double ratio = dt_fe / window_time_step();
+    unsigned int n     = 1;
+    while (2 * n <= hybrid_params.maximum_substeps && 2 * n <= std::sqrt(2.) * ratio)
+      n *= 2;
+    return n;
+  }
+
+  template <int dim>
+  unsigned int
+  Model<dim>::substeps(const double dt) const
+  {
+    if (!coupling || hybrid_params.maximum_substeps < 2)
+      return 1;
+    // The fewest substeps (a power of two) that keep each within the window's
+    // stable step; dt = time_step() gives the n it was built from.
+    const double dt_window = window_time_step() * (1. + 1e-12);
+    unsigned int n         = 1;
+    while (n < hybrid_params.maximum_substeps && dt > n * dt_window)
+      n *= 2;
+    return n;
   }
 
   template <int dim>
@@ -296,6 +351,12 @@ namespace hybeam
   void
   Model<dim>::step(const double dt, const double time)
   {
+    const unsigned int n = substeps(dt);
+    if (n > 1)
+      {
+        step_with_substeps(dt, time, n);
+        return;
+      }
     // Velocity Verlet over the bodies (docs/architecture.md, "One time
     // step"): half-step velocities at t + dt/2, positions, forces (the
     // coupling between the FE and the SPH forces), end-of-step velocities.
@@ -318,6 +379,82 @@ namespace hybeam
     TimerOutput::Scope t(*timers, "kick and drift");
     for (Body *b : body_list)
       b->kick(0.5 * dt, time + dt);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::step_with_substeps(const double dt, const double time, const unsigned int n)
+  {
+    // One FE step of dt and n window substeps of dt/n (docs/architecture.md,
+    // "Multi-time-stepping"). The FE kicks and drifts over dt; its forces at
+    // t + dt are computed before the window's substeps, in which the slaves
+    // move linearly from their start to their end positions at the FE
+    // mid-step velocity; the FE's two half kicks give the slaves' impulse
+    // over the substeps (OverlapCoupling::scatter_substeps()). The
+    // striker acts on the window only (the window holds the striker's whole
+    // footprint and one thickness more), so the FE gets no striker.
+    Striker     *s  = striker.enabled ? &striker : nullptr;
+    const double h  = dt / n;
+    auto         kd = [&](Body &b, const double half, const double at) {
+      TimerOutput::Scope t(*timers, "kick and drift");
+      b.kick(half, at);
+    };
+    coupling->begin_substeps();
+    kd(*fe, 0.5 * dt, time + 0.5 * dt);
+    {
+      TimerOutput::Scope t(*timers, "kick and drift");
+      fe->drift(dt);
+    }
+    {
+      TimerOutput::Scope t(*timers, "fem forces");
+      fe->compute_forces(dt, nullptr);
+    }
+    {
+      TimerOutput::Scope t(*timers, "coupling");
+      coupling->gather_end_of_substeps();
+      coupling->set_slave_state();
+    }
+    for (unsigned int j = 1; j <= n; ++j)
+      {
+        const double t0 = time + (j - 1) * h;
+        for (Body *b : body_list)
+          if (b != fe.get())
+            kd(*b, 0.5 * h, t0 + 0.5 * h);
+        {
+          TimerOutput::Scope t(*timers, "kick and drift");
+          for (Body *b : body_list)
+            if (b != fe.get())
+              b->drift(h);
+        }
+        {
+          TimerOutput::Scope t(*timers, "coupling");
+          coupling->place_slaves(j, n);
+        }
+        for (Body *b : body_list)
+          if (b != fe.get())
+            {
+              TimerOutput::Scope t(*timers, b->name() + " forces");
+              b->compute_forces(h, s);
+            }
+        {
+          TimerOutput::Scope t(*timers, "coupling");
+          coupling->accumulate_substep(h);
+        }
+        for (Body *b : body_list)
+          if (b != fe.get())
+            kd(*b, 0.5 * h, t0 + h);
+        if (!sph->fault().empty())
+          break;
+      }
+    {
+      TimerOutput::Scope t(*timers, "coupling");
+      coupling->scatter_substeps();
+    }
+    kd(*fe, 0.5 * dt, time + dt);
+    {
+      TimerOutput::Scope t(*timers, "coupling");
+      coupling->end_substeps();
+    }
   }
 
   template <int dim>

@@ -55,6 +55,14 @@ namespace hybeam
                              "most 2 particle spacings apart in the overlap; in 3D the "
                              "fem section's element. fem section: the element the fem "
                              "section sets, as in mode = fem.");
+      prm.declare_entry("maximum substeps", "64", Patterns::Integer(1, 1024),
+                        "Multi-time-stepping: the FE segments advance with a step n "
+                        "times the SPH step (and the striker's), n the largest power of "
+                        "two with n times the SPH step within the FE's own stable step, "
+                        "at most this; the SPH window takes n substeps per FE step, its "
+                        "slaves moving linearly between the FE positions at the two ends "
+                        "(docs/theory_coupling.md). 1: every body at the smallest step. "
+                        "Rounded down to a power of two.");
     }
     prm.leave_subsection();
   }
@@ -70,6 +78,9 @@ namespace hybeam
       notch_margin        = prm.get_double("notch margin");
       overlap_factor      = prm.get_double("overlap thickness");
       one_point_far_field = prm.get("far field element") == "one-point Q1";
+      maximum_substeps    = 1;
+      while (2 * maximum_substeps <= static_cast<unsigned int>(prm.get_integer("maximum substeps")))
+        maximum_substeps *= 2;
     }
     prm.leave_subsection();
     HYBEAM_CHECK_INPUT(overlap_factor >= 2., "hybrid/overlap thickness = ", overlap_factor,
@@ -297,6 +308,20 @@ namespace hybeam
 
   template <int dim>
   void
+  OverlapCoupling<dim>::add_to_fe(const std::size_t k, const Tensor<1, dim> &f)
+  {
+    if (f.norm_square() == 0.)
+      return;
+    for (unsigned int i = 0; i < dofs_per_cell; ++i)
+      {
+        const std::uint32_t e = slaves[k].first + i;
+        if (N[e] != 0.)
+          fe.add_force_to_acceleration(dof[e], N[e] * f[component[e]]);
+      }
+  }
+
+  template <int dim>
+  void
   OverlapCoupling<dim>::scatter(const double dt)
   {
     // Work of the interface forces over the step as velocity Verlet
@@ -306,22 +331,109 @@ namespace hybeam
     Tensor<1, dim> total;
     for (std::size_t k = 0; k < slaves.size(); ++k)
       {
-        const Slave         &s = slaves[k];
-        const Tensor<1, dim> f = sph.force(s.particle);
-        dw += 0.5 * dt * ((f + f_prev[k]) * sph.velocity(s.particle));
+        const Tensor<1, dim> f = sph.force(slaves[k].particle);
+        dw += 0.5 * dt * ((f + f_prev[k]) * sph.velocity(slaves[k].particle));
         f_prev[k] = f;
-        if (f.norm_square() == 0.)
-          continue;
         total += f;
-        for (unsigned int k = 0; k < dofs_per_cell; ++k)
-          {
-            const std::uint32_t e = s.first + k;
-            if (N[e] != 0.)
-              fe.add_force_to_acceleration(dof[e], N[e] * f[component[e]]);
-          }
+        add_to_fe(k, f);
       }
     work += dw;
     last_force = total;
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::begin_substeps()
+  {
+    x_start.resize(slaves.size());
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      x_start[k] = sph.position(slaves[k].particle);
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::gather_end_of_substeps()
+  {
+    gather();
+    x_end.resize(slaves.size());
+    v_step.resize(slaves.size());
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      {
+        x_end[k]  = sph.position(slaves[k].particle);
+        v_step[k] = sph.velocity(slaves[k].particle);
+      }
+    // The impulse the window's first half kick gives with the slave forces
+    // at the start of the step.
+    f_start = f_prev;
+    impulse.resize(slaves.size());
+    substep_time = 0.;
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      impulse[k] = Tensor<1, dim>();
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::place_slaves(const unsigned int j, const unsigned int n)
+  {
+    // x_start + theta (x_end - x_start): the FE drift moved the nodes by
+    // dt_FE v^{n+1/2}, so the slaves move at the FE mid-step velocity.
+    const double theta = double(j) / double(n);
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      {
+        const std::uint32_t i = slaves[k].particle;
+        sph.set_position(i, j == n ? x_end[k] : x_start[k] + theta * (x_end[k] - x_start[k]));
+        sph.set_velocity(i, v_step[k]);
+      }
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::accumulate_substep(const double dt)
+  {
+    // The impulse of the slave forces over the substep as the window's two
+    // half kicks apply it, dt (f_j + f_{j+1}) / 2, and its work at the
+    // slaves' (constant) velocity.
+    double dw = 0.;
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      {
+        const Tensor<1, dim> f = sph.force(slaves[k].particle);
+        const Tensor<1, dim> I = 0.5 * dt * (f + f_prev[k]);
+        dw += I * v_step[k];
+        impulse[k] += I;
+        f_prev[k] = f;
+      }
+    substep_time += dt;
+    work += dw;
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::scatter_substeps()
+  {
+    // The FE's two half kicks over its step dt = sum of the substeps give
+    // dt/2 (f_start + f_end) = the impulse the window gave the slaves, so
+    // momentum is exchanged exactly and, the slaves moving at the FE
+    // mid-step velocity, so is the work (docs/theory_coupling.md):
+    // f_end = 2 impulse / dt - f_start.
+    Tensor<1, dim> total;
+    f_end.resize(slaves.size());
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      {
+        f_end[k] = (2. / substep_time) * impulse[k] - f_start[k];
+        total += f_end[k];
+        add_to_fe(k, f_end[k]);
+      }
+    last_force = total;
+  }
+
+  template <int dim>
+  void
+  OverlapCoupling<dim>::end_substeps()
+  {
+    // After the FE's end kick: its accelerations carry the slave forces at
+    // the end of the step, f_prev, into the next step's first half kick.
+    for (std::size_t k = 0; k < slaves.size(); ++k)
+      add_to_fe(k, f_prev[k] - f_end[k]);
   }
 
   using binary::put;

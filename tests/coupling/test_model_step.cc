@@ -10,7 +10,11 @@
 //    of the velocity patch.
 //  - The bodies are the FE solver, the SPH solver and the striker, in that
 //    order, as the mode has them; the stable step is the smallest of their
-//    steps and is named after the body that sets it.
+//    steps and is named after the body that sets it. In the hybrid
+//    (multi-time-stepping) it is the FE's: n times the window's step, n the
+//    power of two nearest to their ratio, cut to the FE's own stable step,
+//    and step() takes n window substeps; with hybrid/maximum substeps = 1
+//    it is the smallest step again.
 
 #include <deal.II/base/parameter_handler.h>
 
@@ -141,13 +145,36 @@ end
         EXPECT_EQ(names, expected) << mode;
         std::string  limiter;
         const double dt       = b.model->time_step(&limiter);
-        double       smallest = 1e300;
+        double       smallest = 1e300, window = 1e300, dt_fe = 1e300;
         std::string  smallest_name;
         for (const Body *body : b.model->bodies())
-          if (body->stable_time_step() < smallest)
-            smallest = body->stable_time_step(), smallest_name = body->name();
-        EXPECT_EQ(dt, smallest) << mode;
-        EXPECT_EQ(limiter, smallest_name) << mode;
+          {
+            if (body->stable_time_step() < smallest)
+              smallest = body->stable_time_step(), smallest_name = body->name();
+            (body->name() == "fem" ? dt_fe : window) =
+              std::min(body->name() == "fem" ? dt_fe : window, body->stable_time_step());
+          }
+        if (mode != "hybrid")
+          {
+            EXPECT_EQ(dt, smallest) << mode;
+            EXPECT_EQ(limiter, smallest_name) << mode;
+            EXPECT_EQ(b.model->substeps(dt), 1u) << mode;
+          }
+        else
+          {
+            // This strip's one-point Q1 far field allows about twice the
+            // SPH step.
+            const unsigned int n = b.model->substeps(dt);
+            ASSERT_EQ(n, 2u) << "FE " << dt_fe << " s, window " << window << " s";
+            EXPECT_EQ(dt, std::min(dt_fe, n * window));
+            EXPECT_LE(dt / n, window * (1. + 1e-12));
+            EXPECT_EQ(limiter, dt < n * window ? "fem / 2" : "sph x 2");
+            Built one(ramp_case(mode, true) + "subsection hybrid\n set windows = -0.004, 0.004\n"
+                                              " set maximum substeps = 1\nend\n");
+            std::string limiter1;
+            EXPECT_EQ(one.model->time_step(&limiter1), smallest);
+            EXPECT_EQ(limiter1, smallest_name);
+          }
         EXPECT_TRUE(std::isfinite(dt) && dt > 0.) << mode;
       }
   }

@@ -7,7 +7,14 @@
 //  - Momentum across the layer: a striker hitting a free hybrid plate
 //    conserves the total momentum of striker, FE nodes and free particles
 //    (the same shape functions gather and scatter: exact up to round-off,
-//    checked to 1e-9 of the striker's initial momentum).
+//    checked to 1e-9 of the striker's initial momentum). The default
+//    multi-time-stepping (the FE step is two SPH substeps here) keeps that:
+//    the FE's two half kicks give exactly the impulse of the window's
+//    substeps. Its striker impulse and interface work follow the run with
+//    every body at the SPH step (hybrid/maximum substeps = 1) within 1%
+//    (the issue's tolerance for answers against fixed-step results; the
+//    difference is of the order of the step: measured 6e-4 of the impulse
+//    and 2e-3 of the work).
 
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/dofs/dof_tools.h>
@@ -188,7 +195,15 @@ end
     EXPECT_LT(err, 1e-8 * dt * Dmax);
   }
 
-  TEST(Overlap, MomentumIsConservedAcrossTheLayer)
+  struct StrikeResult
+  {
+    double impulse, work, t;
+  };
+
+  // The striker hits the plate; the total momentum is checked after every
+  // step. Returns the striker's momentum change and the interface work at t_end.
+  StrikeResult
+  strike(const unsigned int max_substeps, const double t_end, const unsigned int expected_n)
   {
     Hybrid       h(plate_case(R"(
 subsection striker
@@ -199,24 +214,38 @@ subsection striker
   set position = 0
   set gap      = 0
 end
-)"));
+subsection hybrid
+  set maximum substeps = )" +
+                              std::to_string(max_substeps) + "\nend\n"));
     auto        &m  = *h.model;
     const double p0 = m.momentum()[1];
     double       t = 0., err = 0.;
-    for (unsigned int n = 0; n < 1500; ++n)
+    EXPECT_EQ(m.substeps(m.time_step()), expected_n);
+    while (t < t_end * (1. - 1e-12))
       {
-        const double dt = m.time_step();
+        const double dt = std::min(m.time_step(), t_end - t);
         m.step(dt, t);
         t += dt;
         err = std::max(err, std::abs(m.momentum()[1] - p0));
       }
     const double p_striker = m.striker.mass * m.striker.velocity[1];
-    std::cout << "[momentum] initial " << p0 << " kg m/s, striker now " << p_striker
-              << " kg m/s, largest drift of the total " << err << " kg m/s after t = " << t
-              << " s; interface force on the FE " << m.coupling->interface_force()
-              << " N; interface work " << m.coupling->interface_work() << " J" << std::endl;
-    ASSERT_GT(std::abs(p_striker - p0), 0.05 * std::abs(p0)) << "the striker did not hit";
-    ASSERT_GT(std::abs(m.coupling->interface_work()), 0.) << "nothing crossed the layer";
+    std::cout << "[momentum] maximum substeps " << max_substeps << ": initial " << p0
+              << " kg m/s, striker now " << p_striker << " kg m/s, largest drift of the total "
+              << err << " kg m/s after t = " << t << " s; interface force on the FE "
+              << m.coupling->interface_force() << " N; interface work "
+              << m.coupling->interface_work() << " J" << std::endl;
+    EXPECT_GT(std::abs(p_striker - p0), 0.05 * std::abs(p0)) << "the striker did not hit";
+    EXPECT_GT(std::abs(m.coupling->interface_work()), 0.) << "nothing crossed the layer";
     EXPECT_LT(err, 1e-9 * std::abs(p0));
+    return {p_striker - p0, m.coupling->interface_work(), t};
+  }
+
+  TEST(Overlap, MomentumIsConservedAcrossTheLayer)
+  {
+    const double t_end = 5e-5;
+    const auto   one   = strike(1, t_end, 1);
+    const auto   sub   = strike(64, t_end, 2);
+    EXPECT_NEAR(sub.impulse, one.impulse, 0.01 * std::abs(one.impulse));
+    EXPECT_NEAR(sub.work, one.work, 0.01 * std::abs(one.work));
   }
 } // namespace

@@ -61,8 +61,18 @@ namespace hybeam
     /// power-iteration calibration; SPH: sph/time step factor times
     /// min h/(c+|v|); both times run/time step safety factor).
     /// @p limiter: the name of the body that sets it ("fem" or "sph").
+    /// In a hybrid with hybrid/maximum substeps > 1 the global step is the
+    /// FE's: n times the window's (SPH and striker) step, n the power of
+    /// two nearest to the ratio of the FE's stable step to the window's,
+    /// cut to the FE's stable step; the limiter then reads "sph x n" (or
+    /// "fem / n" where the FE's step cuts it).
     double
     time_step(std::string *limiter = nullptr) const;
+    /// The SPH substeps step(dt) takes per FE step: the fewest (a power of
+    /// two) that keep each within the window's stable step; 1 without
+    /// multi-time-stepping.
+    unsigned int
+    substeps(double dt) const;
 
     /// Advance every body (and the slaves) from @p time by @p dt.
     void
@@ -158,6 +168,17 @@ namespace hybeam
     /// calibration).
     void
     set_time_step_scales();
+    /// The smallest stable step of the bodies other than the FE [s].
+    double
+    window_time_step() const;
+    /// The substeps (a power of two) per FE step of @p dt_fe: the power of
+    /// two nearest to dt_fe over the window's step, at most
+    /// hybrid/maximum substeps.
+    unsigned int
+    substeps_within(double dt_fe) const;
+    /// step() with the FE advancing over dt and the window in n substeps.
+    void
+    step_with_substeps(double dt, double time, unsigned int n);
 
     MPI_Comm                                              comm;
     std::unique_ptr<StrikerBody>                          striker_body;

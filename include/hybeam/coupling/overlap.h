@@ -39,6 +39,9 @@ namespace hybeam
     double overlap_factor = 2.;
     /// The FE segments are one-point Q1 (2D), not the fem section's element.
     bool one_point_far_field = true;
+    /// Largest number of SPH substeps per FE step (a power of two; 1: no
+    /// multi-time-stepping).
+    unsigned int maximum_substeps = 64;
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);
@@ -107,6 +110,32 @@ namespace hybeam
     void
     scatter(double dt);
 
+    /// Multi-time-stepping (the FE step is n SPH substeps): before the FE
+    /// moves, keep the slaves' positions at the start of the FE step.
+    void
+    begin_substeps();
+    /// After the FE drift: the slaves' end positions and (constant)
+    /// velocities over the FE step from the FE field.
+    void
+    gather_end_of_substeps();
+    /// Substep @p j of @p n: the slaves at the linear interpolation between
+    /// the start and end positions, at the FE mid-step velocity.
+    void
+    place_slaves(unsigned int j, unsigned int n);
+    /// After the SPH forces of a substep of length @p dt: add the impulse
+    /// of the slave forces over it and their work.
+    void
+    accumulate_substep(double dt);
+    /// After the last substep, before the FE's end kick: the slave force at
+    /// the end of the FE step that makes the FE's two half kicks give the
+    /// window's impulse, into the FE accelerations.
+    void
+    scatter_substeps();
+    /// After the FE's end kick: replace that force in the FE accelerations
+    /// by the slave forces of the last substep (for the next first kick).
+    void
+    end_substeps();
+
     std::size_t
     n_slaves() const
     {
@@ -131,6 +160,17 @@ namespace hybeam
     load(std::istream &in);
 
   private:
+    /// f N_I(xi_k) of slave k to its parent cell's FE nodes.
+    void
+    add_to_fe(std::size_t k, const dealii::Tensor<1, dim> &f);
+
+    /// Slave positions at the start and end of the FE step, their
+    /// velocities over it, their forces at its start and (as the FE's end
+    /// kick takes them) its end, and their impulse over its substeps.
+    std::vector<dealii::Point<dim>>     x_start, x_end;
+    std::vector<dealii::Tensor<1, dim>> v_step, f_start, f_end, impulse;
+    double                              substep_time = 0.;
+
     struct Slave
     {
       std::uint32_t particle;
