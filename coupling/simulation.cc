@@ -178,6 +178,9 @@ namespace hybeam
     write_history_row();
     StepReport
     make_report();
+    /// The numerical work of @p r split by term (collective).
+    NumericalWork
+    numerical_work(const StepReport &r) const;
     void
     check_faults(const StepReport &r, double dt);
     void
@@ -298,7 +301,11 @@ namespace hybeam
                                          {"sph_internal", "J"},
                                          {"momentum_x", "kg m/s"},
                                          {"momentum_y", "kg m/s"},
-                                         {"coupling", "J"}};
+                                         {"coupling", "J"},
+                                         {"fe_bulk_viscosity", "J"},
+                                         {"fe_hourglass", "J"},
+                                         {"sph_viscosity", "J"},
+                                         {"sph_hourglass", "J"}};
     for (unsigned int k = 0; k < output.probes.size(); ++k)
       for (const std::string q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
         cols.push_back({"probe" + std::to_string(k) + "_" + q,
@@ -379,6 +386,7 @@ namespace hybeam
       probe_values.push_back(model.probe(p));
     const unsigned int n_eroded = model.fe ? model.fe->n_eroded_cells() : 0;
     const auto         momentum = model.momentum();
+    const auto         nw       = numerical_work(r); // collective
     if (!is_root)
       return;
     std::vector<double> row = {r.time,
@@ -416,12 +424,30 @@ namespace hybeam
                                r.sph.internal,
                                momentum[0],
                                momentum[1],
-                               r.coupling};
+                               r.coupling,
+                               nw.fe_bulk_viscosity,
+                               nw.fe_hourglass,
+                               nw.sph_viscosity,
+                               nw.sph_hourglass};
     for (const auto &pv : probe_values)
       for (const double x :
            {pv.u[0], pv.u[1], pv.v[0], pv.v[1], pv.stress[0][0], pv.stress[1][1], pv.stress[0][1]})
         row.push_back(x);
     history->add_row(row);
+  }
+
+  template <int dim>
+  NumericalWork
+  Simulation<dim>::Impl::numerical_work(const StepReport &r) const
+  {
+    // EnergyReport::viscous of each solver holds all of its numerical work;
+    // the hourglass parts are kept apart by the solvers.
+    NumericalWork w;
+    w.fe_hourglass      = model.fe ? model.fe->hourglass_energy() : 0.; // collective
+    w.fe_bulk_viscosity = r.fe.viscous - w.fe_hourglass;
+    w.sph_hourglass     = model.sph ? model.sph->hourglass_work() : 0.;
+    w.sph_viscosity     = r.sph.viscous - w.sph_hourglass;
+    return w;
   }
 
   template <int dim>
@@ -798,6 +824,7 @@ namespace hybeam
     evidence.beam_bottom_y         = r.midspan_u[1];
     const FailureReport  failure   = classify_failure(model.geometry, model.striker, evidence);
     const double         hourglass = model.fe ? model.fe->hourglass_energy() : 0.; // collective
+    const NumericalWork  nw        = numerical_work(r);                            // collective
     const ImpactEvidence impact    = impact_evidence(r);                           // collective
     const double         wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
@@ -845,6 +872,17 @@ namespace hybeam
     j["impact"]           = impact_summary_json(impact, impact_state(impact));
     j["energy_partition"] = energy_partition_json(r, zones, zw);
     j["energy"] = energy_json(r, hourglass, model.coupling ? model.coupling->interface_work() : 0.);
+    // The work of the numerical terms, each apart, and their sum against
+    // the input energy.
+    const double nw_sum =
+      nw.fe_bulk_viscosity + nw.fe_hourglass + nw.sph_viscosity + nw.sph_hourglass;
+    j["numerical_work"] =
+      Json{{"fe_bulk_viscosity", json_number(nw.fe_bulk_viscosity)},
+           {"fe_hourglass", json_number(nw.fe_hourglass)},
+           {"sph_viscosity", json_number(nw.sph_viscosity)},
+           {"sph_hourglass", json_number(nw.sph_hourglass)},
+           {"sum", json_number(nw_sum)},
+           {"fraction_of_input", json_number(r.input != 0. ? nw_sum / std::abs(r.input) : 0.)}};
     write_json_atomically(folder.file("summary.json"), j);
   }
 

@@ -10,7 +10,13 @@ Q2 segments (far field element = fem section) gives the same failure mode
 and first broken spring at the notch, the final midspan deflection within
 1% (measured 0.05%) and the first break within 2% (measured 0.9%) of the
 one-point run (the SPH window and the striker are the same; the segments
-only carry the bending), energy balance below 1%."""
+only carry the bending), energy balance below 1%. The numerical work is
+reported by term (summary.json numerical_work, history columns fe_bulk_viscosity,
+fe_hourglass, sph_viscosity, sph_hourglass): the terms add up to the
+viscous energy of the balance (1e-9 relative, the same sums), and the SPH
+terms (artificial viscosity and hourglass control) take less than 1% of the
+input energy in the default case (the criterion of a resolved run whose
+answer the numerical terms do not carry; measured 0.33%)."""
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
 from hybeam_test import *
@@ -27,6 +33,19 @@ if t_break:
     d = ((x - 0.0) ** 2 + (y - 0.003) ** 2) ** 0.5
     check(d <= 0.001, f"first broken spring at ({x:.4g}, {y:.4g}) m, {1000 * d:.2f} mm from the notch tip")
     check(s["broken_springs"] >= 10, f"{s['broken_springs']} broken springs at the end (crack grows)")
+nw = s["numerical_work"]
+parts = nw["fe_bulk_viscosity"] + nw["fe_hourglass"] + nw["sph_viscosity"] + nw["sph_hourglass"]
+check(abs(parts - s["energy"]["viscous"]) <= 1e-9 * abs(s["energy"]["viscous"]),
+      f"numerical work by term {parts:.6g} J = energy.viscous {s['energy']['viscous']:.6g} J")
+check(abs(nw["fe_hourglass"] - s["energy"]["hourglass"]) <= 1e-9 * abs(s["energy"]["hourglass"]),
+      "numerical_work.fe_hourglass = energy.hourglass")
+sph_work = nw["sph_viscosity"] + nw["sph_hourglass"]
+check(nw["sph_viscosity"] > 0 and nw["sph_hourglass"] > 0 and sph_work < 0.01 * s["energy"]["input"],
+      f"SPH artificial viscosity {nw['sph_viscosity']:.3g} J and hourglass control "
+      f"{nw['sph_hourglass']:.3g} J: {100 * sph_work / s['energy']['input']:.2f}% < 1% of the input")
+last = {k: h[k][-1] for k in ("fe_bulk_viscosity", "fe_hourglass", "sph_viscosity", "sph_hourglass", "viscous")}
+check(abs(sum(last[k] for k in last if k != "viscous") - last["viscous"]) <= 1e-9 * abs(last["viscous"]) + 1e-12,
+      "the history's numerical-work columns add up to its viscous column")
 # Energy partition (the plastic work per zone adds up): see
 # check_energy_partition (tests/lib).
 check_energy_partition(s)

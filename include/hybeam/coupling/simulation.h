@@ -71,6 +71,15 @@ namespace hybeam
     dealii::Tensor<1, 3> midspan_u, midspan_v;
   };
 
+  /// The work of the numerical terms, each apart [J]: the FE bulk viscosity
+  /// and one-point hourglass control, the SPH artificial viscosity (with the
+  /// artificial stress) and hourglass control. Their sum is the viscous
+  /// energy of the balance.
+  struct NumericalWork
+  {
+    double fe_bulk_viscosity = 0., fe_hourglass = 0., sph_viscosity = 0., sph_hourglass = 0.;
+  };
+
   /**
    * The driver of one run in any mode: builds the discretisations of the
    * case, advances them with one global time step (docs/architecture.md, "One
