@@ -17,23 +17,11 @@ namespace hybeam
 {
   using namespace dealii;
 
-  namespace
-  {
-    // TimerOutput prints nothing itself: Simulation formats the sections
-    // into the log (Simulation::Impl::timing_table()).
-    std::ostream &
-    no_output()
-    {
-      static std::ostream null_stream(nullptr);
-      return null_stream;
-    }
-  } // namespace
 
   template <int dim>
   Model<dim>::Model(ParameterHandler &prm, MPI_Comm c)
     : comm(c)
-    , timers(
-        std::make_unique<TimerOutput>(no_output(), TimerOutput::never, TimerOutput::wall_times))
+    , timers(std::make_unique<PhaseTimer>())
   {
     settings.parse_parameters(prm);
     geometry.parse_parameters(prm);
@@ -337,7 +325,7 @@ namespace hybeam
   {
     if (!coupling || (&body != fe.get() && &body != sph.get()))
       return;
-    TimerOutput::Scope t(*timers, "coupling");
+    PhaseTimer::Scope t(*timers, "coupling");
     if (&body == fe.get())
       {
         coupling->gather();
@@ -362,7 +350,7 @@ namespace hybeam
     // coupling between the FE and the SPH forces), end-of-step velocities.
     Striker *s = striker.enabled ? &striker : nullptr;
     {
-      TimerOutput::Scope t(*timers, "kick and drift");
+      PhaseTimer::Scope t(*timers, "kick and drift");
       for (Body *b : body_list)
         b->kick(0.5 * dt, time + 0.5 * dt);
       for (Body *b : body_list)
@@ -371,12 +359,12 @@ namespace hybeam
     for (Body *b : body_list)
       {
         {
-          TimerOutput::Scope t(*timers, b->name() + " forces");
+          PhaseTimer::Scope t(*timers, b->name() + " forces");
           b->compute_forces(dt, s);
         }
         couple_after_forces(*b, dt);
       }
-    TimerOutput::Scope t(*timers, "kick and drift");
+    PhaseTimer::Scope t(*timers, "kick and drift");
     for (Body *b : body_list)
       b->kick(0.5 * dt, time + dt);
   }
@@ -393,68 +381,57 @@ namespace hybeam
     // over the substeps (OverlapCoupling::scatter_substeps()). The
     // striker acts on the window only (the window holds the striker's whole
     // footprint and one thickness more), so the FE gets no striker.
-    Striker     *s  = striker.enabled ? &striker : nullptr;
-    const double h  = dt / n;
-    auto         kd = [&](Body &b, const double half, const double at) {
-      TimerOutput::Scope t(*timers, "kick and drift");
-      b.kick(half, at);
-    };
-    coupling->begin_substeps();
-    kd(*fe, 0.5 * dt, time + 0.5 * dt);
+    // Few timer sections: each costs two clock reads (getrusage among them).
+    Striker     *s = striker.enabled ? &striker : nullptr;
+    const double h = dt / n;
     {
-      TimerOutput::Scope t(*timers, "kick and drift");
+      PhaseTimer::Scope t(*timers, "kick and drift");
+      coupling->begin_substeps();
+      fe->kick(0.5 * dt, time + 0.5 * dt);
       fe->drift(dt);
     }
     {
-      TimerOutput::Scope t(*timers, "fem forces");
+      PhaseTimer::Scope t(*timers, "fem forces");
       fe->compute_forces(dt, nullptr);
     }
     {
-      TimerOutput::Scope t(*timers, "coupling");
+      PhaseTimer::Scope t(*timers, "coupling");
       coupling->gather_end_of_substeps();
       coupling->set_slave_state();
     }
     for (unsigned int j = 1; j <= n; ++j)
       {
         const double t0 = time + (j - 1) * h;
-        for (Body *b : body_list)
-          if (b != fe.get())
-            kd(*b, 0.5 * h, t0 + 0.5 * h);
         {
-          TimerOutput::Scope t(*timers, "kick and drift");
+          PhaseTimer::Scope t(*timers, "kick and drift");
+          for (Body *b : body_list)
+            if (b != fe.get())
+              b->kick(0.5 * h, t0 + 0.5 * h);
           for (Body *b : body_list)
             if (b != fe.get())
               b->drift(h);
-        }
-        {
-          TimerOutput::Scope t(*timers, "coupling");
           coupling->place_slaves(j, n);
         }
         for (Body *b : body_list)
           if (b != fe.get())
             {
-              TimerOutput::Scope t(*timers, b->name() + " forces");
+              PhaseTimer::Scope t(*timers, b->name() + " forces");
               b->compute_forces(h, s);
             }
         {
-          TimerOutput::Scope t(*timers, "coupling");
+          PhaseTimer::Scope t(*timers, "kick and drift");
           coupling->accumulate_substep(h);
+          for (Body *b : body_list)
+            if (b != fe.get())
+              b->kick(0.5 * h, t0 + h);
         }
-        for (Body *b : body_list)
-          if (b != fe.get())
-            kd(*b, 0.5 * h, t0 + h);
         if (!sph->fault().empty())
           break;
       }
-    {
-      TimerOutput::Scope t(*timers, "coupling");
-      coupling->scatter_substeps();
-    }
-    kd(*fe, 0.5 * dt, time + dt);
-    {
-      TimerOutput::Scope t(*timers, "coupling");
-      coupling->end_substeps();
-    }
+    PhaseTimer::Scope t(*timers, "kick and drift");
+    coupling->scatter_substeps();
+    fe->kick(0.5 * dt, time + dt);
+    coupling->end_substeps();
   }
 
   template <int dim>

@@ -1063,7 +1063,7 @@ namespace hybeam
   {
     Impl &s = *impl;
     s.setup();
-    TimerOutput &timer   = s.model.timer();
+    PhaseTimer  &timer   = s.model.timer();
     const double T       = s.settings.end_time;
     auto         dt_rule = [&]() {
       double dt = s.model.time_step(&s.dt_limiter);
@@ -1108,7 +1108,7 @@ namespace hybeam
                             ArrayView<unsigned int>(flags, 2));
         if (flags[1] > 0)
           {
-            TimerOutput::Scope t(timer, "checkpoint");
+            PhaseTimer::Scope t(timer, "checkpoint");
             s.write_checkpoint();
           }
         if (flags[0] > 0)
@@ -1136,7 +1136,7 @@ namespace hybeam
         ++s.step_number;
         s.dt_last = dt;
         {
-          TimerOutput::Scope t(timer, "energies and checks");
+          PhaseTimer::Scope t(timer, "energies and checks");
           report = s.make_report();
           s.check_faults(report, dt_stable);
           s.track_impact(report);
@@ -1145,14 +1145,14 @@ namespace hybeam
         s.peak_deflection = std::max(s.peak_deflection, -report.midspan_u[1]);
         if (s.time >= s.next_history - eps || s.time >= T - eps)
           {
-            TimerOutput::Scope t(timer, "history");
+            PhaseTimer::Scope t(timer, "history");
             s.write_history_row();
             while (s.next_history <= s.time + eps)
               s.next_history += s.output.history_interval;
           }
         if (s.time >= s.next_output - eps || s.time >= T - eps)
           {
-            TimerOutput::Scope t(timer, "output");
+            PhaseTimer::Scope t(timer, "output");
             s.write_output();
             while (s.next_output <= s.time + eps)
               s.next_output += s.settings.output_interval;
@@ -1161,7 +1161,7 @@ namespace hybeam
         else if (s.checks.good_state_interval > 0 &&
                  s.step_number % s.checks.good_state_interval == 0)
           {
-            TimerOutput::Scope t(timer, "good state copies");
+            PhaseTimer::Scope t(timer, "good state copies");
             s.keep_good_state(false);
           }
         const auto   now     = std::chrono::steady_clock::now();
@@ -1200,7 +1200,7 @@ namespace hybeam
     if (s.history)
       s.history->flush();
     {
-      TimerOutput::Scope t(timer, "checkpoint");
+      PhaseTimer::Scope t(timer, "checkpoint");
       s.write_checkpoint();
     }
     s.write_summary("completed", "");
@@ -1239,14 +1239,13 @@ namespace hybeam
   std::string
   Simulation<dim>::Impl::timing_table() const
   {
-    const auto wall  = model.timer().get_summary_data(TimerOutput::total_wall_time);
-    const auto calls = model.timer().get_summary_data(TimerOutput::n_calls);
+    const auto                                 &sections = model.timer().summary();
     std::vector<std::pair<double, std::string>> rows;
     double                                      total = 0.;
-    for (const auto &[name, t] : wall)
+    for (const auto &[name, section] : sections)
       {
-        rows.emplace_back(t, name);
-        total += t;
+        rows.emplace_back(section.wall, name);
+        total += section.wall;
       }
     std::sort(rows.rbegin(), rows.rend());
     std::ostringstream out;
@@ -1255,7 +1254,7 @@ namespace hybeam
       out << "  " << std::left << std::setw(22) << name << std::right << std::fixed
           << std::setprecision(2) << std::setw(9) << t << " s " << std::setprecision(1)
           << std::setw(6) << (total > 0. ? 100. * t / total : 0.) << "%  "
-          << static_cast<long long>(calls.at(name)) << " calls\n";
+          << sections.at(name).calls << " calls\n";
     out << "  " << std::left << std::setw(22) << "sum" << std::right << std::fixed
         << std::setprecision(2) << std::setw(9) << total << " s\n";
     return out.str();

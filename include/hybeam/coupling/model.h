@@ -4,13 +4,13 @@
 #include <deal.II/base/parameter_handler.h>
 #include <deal.II/base/point.h>
 #include <deal.II/base/tensor.h>
-#include <deal.II/base/timer.h>
 
 #include <hybeam/core/case_settings.h>
 #include <hybeam/core/energy.h>
 #include <hybeam/core/geometry.h>
 #include <hybeam/core/initial_velocity.h>
 #include <hybeam/core/material.h>
+#include <hybeam/core/phase_timer.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/coupling/overlap.h>
 #include <hybeam/coupling/striker_body.h>
@@ -88,7 +88,7 @@ namespace hybeam
 
     /// Wall time of every phase of the step (and of what Simulation adds:
     /// output, history, checks, checkpoints), one section each.
-    dealii::TimerOutput &
+    PhaseTimer &
     timer() const
     {
       return *timers;
@@ -183,7 +183,7 @@ namespace hybeam
     MPI_Comm                                              comm;
     std::unique_ptr<StrikerBody>                          striker_body;
     std::vector<Body *>                                   body_list;
-    std::unique_ptr<dealii::TimerOutput>                  timers;
+    std::unique_ptr<PhaseTimer>                           timers;
     double                                                input0 = 0.;
     std::string                                           setup_text;
     std::vector<std::pair<dealii::Point<3>, std::size_t>> sph_probe_cache;
