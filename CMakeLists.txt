@@ -56,9 +56,9 @@ if(NOT VTK_FOUND)
     "-DVTK_DIR=/path/to/vtk/cmake.\n")
 endif()
 message(STATUS "VTK ${VTK_VERSION} from ${VTK_DIR}")
-# Every JSON file HyBeam writes or reads (summary.json, the study results)
-# goes through nlohmann-json; deal.II's ParameterHandler reads case files in
-# JSON form itself.
+# Every JSON file HyBeam writes or reads (summary.json, the study results,
+# case files in JSON form, read with its event parser) goes through
+# nlohmann-json.
 find_package(nlohmann_json 3 QUIET)
 if(NOT nlohmann_json_FOUND)
   message(FATAL_ERROR

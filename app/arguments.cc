@@ -1,4 +1,5 @@
 #include <hybeam/core/exceptions.h>
+#include <hybeam/core/parameters.h>
 
 #include "arguments.h"
 
@@ -88,12 +89,7 @@ namespace hybeam
     {
       if (!has(option))
         return fallback;
-      const std::string text = value(option);
-      char             *end  = nullptr;
-      const double      x    = std::strtod(text.c_str(), &end);
-      HYBEAM_CHECK_INPUT(!text.empty() && end != nullptr && *end == '\0' && std::isfinite(x),
-                         command, ": option ", option, " = '", text, "' is not a number.");
-      return x;
+      return prm::parse_number(value(option), command + ": option " + option);
     }
   } // namespace app
 } // namespace hybeam

@@ -53,7 +53,7 @@ namespace hybeam
         dealii::ParameterHandler prm;
         declare_case_parameters(prm);
         read_and_check_case(prm, a.positional()[0], a.values("--set"));
-        const std::string built = check_case_setup(prm);
+        const std::string built = check_case_setup(prm, a.positional()[0]);
         std::cout << built << a.positional()[0] << ": ok" << std::endl;
         return exit_ok;
       }

@@ -78,7 +78,11 @@ namespace hybeam
                                     stress_state_from_string(prm.get("stress state"));
     prm.enter_subsection("run");
     {
-      name                    = prm.get("name");
+      name = prm.get("name");
+      for (const char c : name)
+        HYBEAM_CHECK_INPUT(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f, "run/name = '", name,
+                           "' holds a control character; allowed: a plain folder name of "
+                           "printable characters (no '/').");
       end_time                = prm::get_positive(prm, "end time", "run/end time");
       output_interval         = prm::get_positive(prm, "output interval", "run/output interval");
       time_step_safety_factor = prm.get_double("time step safety factor");

@@ -19,9 +19,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace hybeam
@@ -45,7 +47,7 @@ namespace hybeam
   {
     // Counts a run may reach, so that no input can make one that never
     // ends or writes without end (docs/user_guide.md, "Case files").
-    constexpr double max_steps        = 1e10;
+    constexpr double max_steps        = 1e8;
     constexpr double max_outputs      = 1e5;
     constexpr double max_history_rows = 1e7;
 
@@ -71,17 +73,79 @@ namespace hybeam
                          " steps (a maximum step of at least ", T / max_steps, " s).");
     }
 
+    // The memory this process may use, and what sets it: the smallest of
+    // the memory available now (MemAvailable in /proc/meminfo), the
+    // cgroup's limit (memory.max less memory.current) and the address-space
+    // limit (ulimit -v, less the address space of the libraries, threads and
+    // MPI: 0.76 GB measured for the smallest case, taken as 1 GB). Falls
+    // back to 90% of the physical memory.
+    struct MemoryLimit
+    {
+      double      bytes = 0.;
+      std::string source;
+    };
+
+    double
+    number_in_file(const std::string &file, const std::string &key)
+    {
+      std::ifstream in(file);
+      std::string   line;
+      while (std::getline(in, line))
+        if (key.empty() || line.rfind(key, 0) == 0)
+          {
+            const std::string rest = line.substr(key.size());
+            char             *end  = nullptr;
+            const double      x    = std::strtod(rest.c_str(), &end);
+            return end != rest.c_str() ? x : -1.;
+          }
+      return -1.;
+    }
+
+    MemoryLimit
+    memory_limit()
+    {
+      MemoryLimit m;
+      m.bytes  = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE)) * 0.9;
+      m.source = "90% of this machine's memory";
+      if (const double kb = number_in_file("/proc/meminfo", "MemAvailable:"); kb > 0.)
+        {
+          m.bytes  = kb * 1024.;
+          m.source = "the memory available now (MemAvailable in /proc/meminfo)";
+        }
+      const double max = number_in_file("/sys/fs/cgroup/memory.max", "");
+      const double now = number_in_file("/sys/fs/cgroup/memory.current", "");
+      if (max > 0. && now >= 0. && max - now < m.bytes)
+        {
+          m.bytes  = max - now;
+          m.source = "the memory left below the cgroup's limit (/sys/fs/cgroup/memory.max)";
+        }
+      rlimit limit{};
+      if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
+          double(limit.rlim_cur) - 1e9 < m.bytes)
+        {
+          m.bytes  = std::max(0., double(limit.rlim_cur) - 1e9);
+          m.source = "the address-space limit (ulimit -v) less 1 GB for the libraries";
+        }
+      return m;
+    }
+
     // Memory a run needs, estimated before anything is built: particles
     // and FE cells counted from the geometry, times the bytes each takes
     // (measured with the Release build: 5 kB a particle in 2D, 16 kB a Q2
-    // cell in 2D; 3D and other degrees scaled by their points and springs),
-    // against the memory of the machine.
-    void
-    check_memory(const CaseSettings             &settings,
-                 const Geometry                 &geometry,
-                 const FESolver<2>::Parameters  &fe,
-                 const SPHSolver<2>::Parameters &sph,
-                 const std::vector<Window>      &windows)
+    // cell in 2D; 3D and other degrees scaled by their points and springs).
+    struct MemoryEstimate
+    {
+      double bytes     = 0.;
+      double particles = 0.;
+      double cells     = 0.;
+    };
+
+    MemoryEstimate
+    estimate_memory(const CaseSettings             &settings,
+                    const Geometry                 &geometry,
+                    const FESolver<2>::Parameters  &fe,
+                    const SPHSolver<2>::Parameters &sph,
+                    const std::vector<Window>      &windows)
     {
       const unsigned int dim    = settings.dimension;
       const double       length = geometry.x_max() - geometry.x_min();
@@ -90,13 +154,12 @@ namespace hybeam
       const auto         count  = [&](const double l, const double size) {
         return (l / size) * (H / size) * (dim == 3 ? depth / size : 1.);
       };
-      double particles = 0.;
+      MemoryEstimate e;
       if (settings.mode == Mode::sph)
-        particles = count(length, sph.dx) * 1.1; // walls of the clamps
+        e.particles = count(length, sph.dx) * 1.1; // walls of the clamps
       else if (settings.mode == Mode::hybrid)
         for (const auto &w : windows)
-          particles += count(w.x1 - w.x0, sph.dx);
-      double cells = 0.;
+          e.particles += count(w.x1 - w.x0, sph.dx);
       if (settings.mode != Mode::sph)
         {
           const double hy    = H / fe.mesh.elements_through_thickness;
@@ -109,53 +172,76 @@ namespace hybeam
                              std::min(fine, hy),
                              " m); at most 1e6 along the beam are allowed. Check the geometry "
                              "sizes and fem/fine element size, fem/elements through thickness.");
-          cells = along * fe.mesh.elements_through_thickness * (dim == 3 ? depth / hy : 1.);
+          e.cells = along * fe.mesh.elements_through_thickness * (dim == 3 ? depth / hy : 1.);
         }
       const double per_particle = dim == 3 ? 15e3 : 5e3;
       const double points       = std::pow(fe.degree + 1., double(dim));
       const double per_cell     = 16e3 * points / 9. * (dim == 3 ? 2. : 1.);
-      const double bytes        = 2e8 + particles * per_particle + cells * per_cell;
-      const double machine = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE)) * 0.9;
+      e.bytes                   = 2e8 + e.particles * per_particle + e.cells * per_cell;
+      return e;
+    }
+
+    void
+    check_memory(const FESolver<2>::Parameters  &fe,
+                 const SPHSolver<2>::Parameters &sph,
+                 const MemoryEstimate           &e)
+    {
+      const MemoryLimit machine = memory_limit();
       HYBEAM_CHECK_INPUT(
-        machine <= 0. || bytes <= machine, "the case needs about ", bytes / 1e9, " GB (about ",
-        particles, " SPH particles at sph/particle spacing = ", sph.dx, " m and ", cells,
+        machine.bytes <= 0. || e.bytes <= machine.bytes, "the case needs about ", e.bytes / 1e9,
+        " GB (about ", e.particles, " SPH particles at sph/particle spacing = ", sph.dx, " m and ",
+        e.cells,
         " FE cells at fem/elements through thickness = ", fe.mesh.elements_through_thickness,
-        ", fem/fine element size = ", fe.mesh.fine_element_size, " m), more than this machine's ",
-        machine / 1e9,
-        " GB; allowed: a case that fits (a larger particle spacing or fewer elements, or more "
+        ", fem/fine element size = ", fe.mesh.fine_element_size, " m), more than the ",
+        machine.bytes / 1e9, " GB this run may use (", machine.source,
+        "); allowed: a case that fits (a larger particle spacing or fewer elements, or more "
         "MPI ranks for mode = fem).");
     }
+
+    // Every component of a case, parsed (each runs its own checks).
+    struct CaseParts
+    {
+      CaseSettings             settings;
+      Geometry                 geometry;
+      Material                 material;
+      Striker                  striker;
+      FESolver<2>::Parameters  fe;
+      SPHSolver<2>::Parameters sph;
+      HybridParameters         hybrid;
+      std::vector<Window>      windows;
+      OutputParameters         output;
+      CheckParameters          checks;
+      InitialVelocity          iv;
+    };
 
     // Parse every component once, which runs its own checks, then the
     // checks that involve several components.
     void
+    parse_parts(dealii::ParameterHandler &prm, CaseParts &c)
+    {
+      c.settings.parse_parameters(prm);
+      c.geometry.parse_parameters(prm);
+      c.material.parse_parameters(prm);
+      c.striker.parse_parameters(prm, c.geometry.height());
+      c.fe.parse_parameters(prm);
+      c.sph.parse_parameters(prm);
+      c.hybrid.parse_parameters(prm);
+      if (c.settings.mode == Mode::hybrid)
+        c.windows = hybrid_windows(c.hybrid, c.geometry, c.striker, c.sph.dx,
+                                   c.hybrid.overlap_factor * c.sph.h_over_dx * c.sph.dx);
+      c.output.parse_parameters(prm);
+      c.checks.parse_parameters(prm);
+      c.iv.parse_parameters(prm);
+    }
+
+    void
     check_case(dealii::ParameterHandler &prm)
     {
-      CaseSettings settings;
-      settings.parse_parameters(prm);
-      Geometry geometry;
-      geometry.parse_parameters(prm);
-      Material material;
-      material.parse_parameters(prm);
-      Striker striker;
-      striker.parse_parameters(prm, geometry.height());
-      FESolver<2>::Parameters fe;
-      fe.parse_parameters(prm);
-      SPHSolver<2>::Parameters sph;
-      sph.parse_parameters(prm);
-      HybridParameters hybrid;
-      hybrid.parse_parameters(prm);
-      std::vector<Window> windows;
-      if (settings.mode == Mode::hybrid)
-        windows = hybrid_windows(hybrid, geometry, striker, sph.dx,
-                                 hybrid.overlap_factor * sph.h_over_dx * sph.dx);
-      OutputParameters output;
-      output.parse_parameters(prm);
-      CheckParameters checks;
-      checks.parse_parameters(prm);
-      InitialVelocity iv;
-      iv.parse_parameters(prm);
-
+      CaseParts c;
+      parse_parts(prm, c);
+      const auto &geometry = c.geometry;
+      const auto &striker  = c.striker;
+      const auto &fe       = c.fe;
       if (striker.enabled)
         {
           HYBEAM_CHECK_INPUT(striker.x0 - striker.half_width < geometry.x_max() &&
@@ -169,8 +255,8 @@ namespace hybeam
                          "fem/fine element size = ", fe.mesh.fine_element_size,
                          " m is larger than the thickness (", geometry.height(),
                          " m); allowed: 0 (automatic) or at most the thickness.");
-      check_run_length(settings, output);
-      check_memory(settings, geometry, fe, sph, windows);
+      check_run_length(c.settings, c.output);
+      check_memory(c.fe, c.sph, estimate_memory(c.settings, c.geometry, c.fe, c.sph, c.windows));
     }
   } // namespace
 
@@ -200,8 +286,17 @@ namespace hybeam
     {
       Model<dim> model(prm);
       model.setup();
-      const double dt    = std::min(model.time_step(), settings.maximum_time_step);
+      std::string  limiter;
+      const double dt_model = model.time_step(&limiter);
+      const double dt       = std::min(dt_model, settings.maximum_time_step);
+      if (settings.maximum_time_step < dt_model)
+        limiter = "run/maximum time step";
       const double steps = settings.end_time / dt;
+      HYBEAM_CHECK_INPUT(steps <= max_steps, "run/end time = ", settings.end_time,
+                         " s takes about ", steps, " steps of the time step ", dt, " s (set by ",
+                         limiter, "); allowed: at most ", max_steps,
+                         " steps (an end time of at most ", max_steps * dt,
+                         " s with this model, or a coarser model).");
       // Cost of one step on one core, from the benchmark figures
       // (bench/README.md): FE per element-step (Q2 with 9 points 0.6 us,
       // scaled by the points of other elements; 3D 5 times the 2D cost),
@@ -215,9 +310,16 @@ namespace hybeam
         }
       if (model.sph)
         per_step += model.sph->n_particles() * 0.4e-6 * (dim == 3 ? 3. : 1.);
+      CaseParts parts;
+      parse_parts(prm, parts);
+      const MemoryEstimate memory =
+        estimate_memory(parts.settings, parts.geometry, parts.fe, parts.sph, parts.windows);
+      const MemoryLimit  limit = memory_limit();
       std::ostringstream out;
       out << model.description() << "\n"
-          << "time step " << dt << " s; about " << std::llround(steps)
+          << "memory estimate: about " << std::setprecision(3) << memory.bytes / 1e9
+          << " GB; this run may use " << limit.bytes / 1e9 << " GB (" << limit.source << ")\n"
+          << std::setprecision(6) << "time step " << dt << " s; about " << std::llround(steps)
           << " steps to run/end time = " << settings.end_time << " s\n"
           << "wall time estimate: about " << std::setprecision(2) << steps * per_step
           << " s on one core (from the benchmark costs per element-step and particle-step; "
@@ -227,14 +329,24 @@ namespace hybeam
   } // namespace
 
   std::string
-  check_case_setup(dealii::ParameterHandler &prm)
+  check_case_setup(dealii::ParameterHandler &prm, const std::string &case_file)
   {
-    CaseSettings settings;
-    settings.parse_parameters(prm);
-    const std::string note = output_interval_note(prm);
-    return (note.empty() ? "" : note + "\n") + (settings.dimension == 2 ?
-                                                  describe_setup<2>(prm, settings) :
-                                                  describe_setup<3>(prm, settings));
+    try
+      {
+        CaseSettings settings;
+        settings.parse_parameters(prm);
+        const std::string note = output_interval_note(prm);
+        return (note.empty() ? "" : note + "\n") + (settings.dimension == 2 ?
+                                                      describe_setup<2>(prm, settings) :
+                                                      describe_setup<3>(prm, settings));
+      }
+    catch (const InputError &e)
+      {
+        const std::string what = e.what();
+        if (what.rfind("in case file '", 0) == 0)
+          throw;
+        throw InputError("in case file '" + case_file + "': " + what);
+      }
   }
 
   std::string
@@ -282,7 +394,7 @@ namespace hybeam
     const bool is_root = dealii::Utilities::MPI::this_mpi_process(MPI_COMM_WORLD) == 0;
     // What setup refuses is refused before the run folder is touched.
     if (options.restart_folder.empty())
-      check_case_setup(prm);
+      check_case_setup(prm, case_file);
 
     RunFolder::Options folder_options;
     folder_options.output_root = options.output_root;

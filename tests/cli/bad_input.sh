@@ -43,7 +43,7 @@ bad() {
 }
 
 bad 2 "No entry with name <bogus>" 's/set end time = 2e-6/set end time = 2e-6\n  set bogus = 1/'
-bad 2 "does not match the given pattern" 's/set end time = 2e-6/set end time = soon/'
+bad 2 "run/end time = soon is not a number; allowed: a number of at least 0" 's/set end time = 2e-6/set end time = soon/'
 bad 2 "end time" 's/set end time = 2e-6/set end time = -1/'
 bad 2 "banana" 's/set mode = fem/set mode = banana/'
 bad 2 "geometry/thickness = 0 is not allowed" 's/set thickness = 0.008/set thickness = 0/'
@@ -82,7 +82,7 @@ expect 2 "'adir.prm' is not a regular file" -- "$HYBEAM" adir.prm --output out -
 expect 2 "no case parameter 'nowhere/x'" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set nowhere/x=1
 expect 2 "no case parameter 'run/x'; the closest are" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set run/x=1
 expect 2 "not of the form section/entry=value" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set run
-expect 2 "does not match" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set "geometry/span=wide"
+expect 2 "geometry/span = wide is not a number" -- "$HYBEAM" good.prm --output out --quiet --overwrite --set "geometry/span=wide"
 expect 2 "unknown option '--frobnicate'" -- "$HYBEAM" good.prm --frobnicate
 expect 2 "exactly one case file" -- "$HYBEAM" run good.prm good.prm
 expect 2 "needs a value" -- "$HYBEAM" good.prm --output

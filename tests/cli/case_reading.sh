@@ -100,7 +100,7 @@ expect 2 "run/maximum time step = 1e-300 s would take" -- "$HYBEAM" check tiny_s
 { sed 's/set mode = fem/set mode = sph/' base.prm
   printf 'subsection sph\n  set particle spacing = 1e-8\nend\n'; } > tiny_dx.prm
 expect 2 "SPH particles at sph/particle spacing = 1e-08 m" -- "$HYBEAM" check tiny_dx.prm
-expect 2 "GB; allowed: a case that fits" -- "$HYBEAM" tiny_dx.prm --output out --quiet
+expect 2 "; allowed: a case that fits" -- "$HYBEAM" tiny_dx.prm --output out --quiet
 [[ ! -e out/tiny_dx ]] || fail "the refused case left a run folder out/tiny_dx"
 n_checked=$((n_checked + 1))
 

@@ -59,8 +59,32 @@ namespace hybeam
     /// Limits of case reading: no input may make it crash, hang or run out
     /// of memory.
     constexpr std::uintmax_t max_case_file_bytes = 1u << 20; ///< per file
+    constexpr std::uintmax_t max_case_text_bytes = 4u << 20; ///< a case with its includes
     constexpr unsigned int   max_include_depth   = 8;        ///< nested includes
     constexpr unsigned int   max_json_depth      = 64;       ///< nested JSON levels
+
+    /**
+     * The one check of a value for an entry, wherever it comes from (a line
+     * of a .prm file, a JSON member, --set): @p value must match the entry's
+     * pattern (its @p pattern_description, as deal.II prints it), and a real
+     * must be a finite decimal number that is not subnormal. Otherwise
+     * InputError "<where>: <path> = <value> <what is wrong>; allowed: <the
+     * allowed values in words>." (@p where: e.g. "line 7 of 'case.prm'").
+     */
+    void
+    check_value(const std::string &where,
+                const std::string &path,
+                const std::string &value,
+                const std::string &pattern_description);
+
+    /**
+     * The one reader of a real number outside the entries' patterns (the
+     * numbers of a list entry, the numbers of command-line options): a
+     * finite decimal number, not subnormal. Otherwise InputError "<what> =
+     * '<text>' <what is wrong>; allowed: a finite decimal number ...".
+     */
+    double
+    parse_number(const std::string &text, const std::string &what);
 
     /// A .prm case file with its `include` lines expanded: the text deal.II
     /// parses, the files read (the case file first) and where each line of

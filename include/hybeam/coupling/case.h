@@ -35,10 +35,12 @@ namespace hybeam
    * does before its first step (mesh, particles, windows, coupling, the
    * stable steps), without stepping it: every check setup runs, runs. Returns
    * what was built, the time step, the estimated number of steps and an
-   * estimate of the wall time. Throws InputError as the run would.
+   * estimate of the wall time and the memory. Refuses (InputError naming
+   * @p case_file) what setup refuses, and a run of more than 1e8 steps of
+   * the model's stable step.
    */
   std::string
-  check_case_setup(dealii::ParameterHandler &prm);
+  check_case_setup(dealii::ParameterHandler &prm, const std::string &case_file);
 
   /**
    * The name of a case's run folder below the output folder: run/name if it
