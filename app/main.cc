@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <new>
 
 int
 main(int argc, char **argv)
@@ -35,20 +36,32 @@ main(int argc, char **argv)
             }
           return hybeam::exit_bad_input;
         }
+      catch (const std::bad_alloc &)
+        {
+          // Setup refuses a case whose estimate does not fit (coupling/case.cc);
+          // this is what is left when the estimate was short.
+          std::cerr << "hybeam: error: out of memory: the case needs more memory than this run "
+                       "may use (hybeam check CASE prints the estimate and the limit); allowed: "
+                       "a case that fits (a larger sph/particle spacing or fewer elements)."
+                    << std::endl;
+          return hybeam::exit_bad_input;
+        }
       catch (const hybeam::NumericalFault &e)
         {
-          std::cerr << "hybeam: numerical fault: " << e.what() << std::endl;
+          std::cerr << "hybeam: numerical fault: " << hybeam::internal::printable(e.what())
+                    << std::endl;
           return hybeam::exit_numerical_fault;
         }
       catch (const hybeam::Interrupted &e)
         {
-          std::cerr << "hybeam: " << e.what() << std::endl;
+          std::cerr << "hybeam: " << hybeam::internal::printable(e.what()) << std::endl;
           return hybeam::exit_interrupted;
         }
     }
   catch (const std::exception &e)
     {
-      std::cerr << "hybeam: internal error: " << hybeam::prm::exception_text(e) << std::endl;
+      std::cerr << "hybeam: internal error: "
+                << hybeam::internal::printable(hybeam::prm::exception_text(e)) << std::endl;
       return hybeam::exit_internal_error;
     }
   catch (...)
