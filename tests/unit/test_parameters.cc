@@ -2,7 +2,9 @@
 // unchanged: declare every case parameter, print them (PRM and
 // JSON), read the printed text into a fresh handler, print again and compare.
 // Also: --set overrides (prm::apply_overrides) reach the handler, and reading
-// rejects unknown entries with the entry's name.
+// rejects unknown entries with the entry's name. The one value check
+// (prm::check_value) against deal.II's own patterns, and the one number
+// reader (prm::parse_number).
 #include <deal.II/base/parameter_handler.h>
 
 #include <hybeam/core/exceptions.h>
@@ -127,4 +129,87 @@ TEST(Parameters, KeysAreFullPathsOrUniqueEndings)
     << message("width");
   EXPECT_EQ(hybeam::prm::closest_entry_paths(paths, "notch/dpth", 1),
             std::vector<std::string>{"geometry/notch/depth"});
+}
+
+// check_value (every value of a case file, a JSON case and --set) accepts
+// exactly what deal.II's own pattern accepts, except subnormal numbers,
+// which deal.II's pattern passes but its get_double() cannot convert.
+TEST(Parameters, CheckValueAcceptsWhatThePatternAccepts)
+{
+  const std::string               real  = "[Double 0...MAX_DOUBLE (inclusive)]";
+  const std::string               whole = "[Integer range 1...1000 (inclusive)]";
+  const dealii::Patterns::Double  real_pattern(0.);
+  const dealii::Patterns::Integer whole_pattern(1, 1000);
+  ASSERT_EQ(real_pattern.description(), real);
+  ASSERT_EQ(whole_pattern.description(), whole);
+  for (const std::string v : {"0.16", "1.", ".5", "+2", "0", "1E3", "1e+05", "7", "-1", "1e999",
+                              "inf", "nan", "0x10", "1,5", "", "soon", "1.5.2", "2e", "e5"})
+    {
+      bool accepted = true;
+      try
+        {
+          hybeam::prm::check_value("test", "x", v, real);
+        }
+      catch (const hybeam::InputError &)
+        {
+          accepted = false;
+        }
+      EXPECT_EQ(accepted, real_pattern.match(v)) << "value '" << v << "'";
+    }
+  for (const std::string v :
+       {"1", "1000", "+5", "0", "1001", "2.5", "1e3", "", "99999999999999999999"})
+    {
+      bool accepted = true;
+      try
+        {
+          hybeam::prm::check_value("test", "n", v, whole);
+        }
+      catch (const hybeam::InputError &)
+        {
+          accepted = false;
+        }
+      EXPECT_EQ(accepted, whole_pattern.match(v)) << "value '" << v << "'";
+    }
+  EXPECT_TRUE(real_pattern.match("4.9e-324"));
+  EXPECT_THROW(hybeam::prm::check_value("test", "x", "4.9e-324", real), hybeam::InputError);
+}
+
+// The reasons and the allowed values in words, one per kind of bad value.
+TEST(Parameters, CheckValueSaysWhatIsWrong)
+{
+  const auto message = [](const std::string &value, const std::string &pattern) {
+    try
+      {
+        hybeam::prm::check_value("line 3 of 'c.prm'", "geometry/span", value, pattern);
+      }
+    catch (const hybeam::InputError &e)
+      {
+        return std::string(e.what());
+      }
+    return std::string("accepted");
+  };
+  const std::string real = "[Double 0...MAX_DOUBLE (inclusive)]";
+  EXPECT_EQ(message("1e999", real),
+            "line 3 of 'c.prm': geometry/span = 1e999 is beyond the largest number (1.8e308); "
+            "allowed: a number of at least 0 (up to 1.8e308).");
+  EXPECT_NE(message("nan", real).find("= nan is not a finite number"), std::string::npos);
+  EXPECT_NE(message("-1", real).find("= -1 is out of range"), std::string::npos);
+  EXPECT_NE(message("", real).find("= '' (empty) is not a number"), std::string::npos);
+  EXPECT_NE(message("2", "[Double 0...1 (inclusive)]").find("allowed: a number from 0 to 1."),
+            std::string::npos);
+  EXPECT_NE(message("3", "[Selection hybrid|fem|sph ]")
+              .find("= 3 is not allowed; allowed: one of hybrid, fem, sph."),
+            std::string::npos);
+  EXPECT_NE(message("2.5", "[Integer range 1...1000 (inclusive)]")
+              .find("is not a whole number; allowed: a whole number from 1 to 1000."),
+            std::string::npos);
+}
+
+// parse_number: the numbers of list entries and of options.
+TEST(Parameters, ParseNumberReadsFiniteDecimalNumbers)
+{
+  EXPECT_DOUBLE_EQ(hybeam::prm::parse_number(" 1e-3 ", "x"), 1e-3);
+  EXPECT_DOUBLE_EQ(hybeam::prm::parse_number("-0.25", "x"), -0.25);
+  for (const std::string v : {"inf", "-nan", "1e999", "4.9e-324", "1e-400", "0x10", "", "1,5"})
+    EXPECT_THROW(hybeam::prm::parse_number(v, "--min"), hybeam::InputError) << "'" << v << "'";
 }
