@@ -110,21 +110,21 @@ namespace hybeam
       if (const double kb = number_in_file("/proc/meminfo", "MemAvailable:"); kb > 0.)
         {
           m.bytes  = kb * 1024.;
-          m.source = "the memory available now (MemAvailable in /proc/meminfo)";
+          m.source = "the memory available now, MemAvailable in /proc/meminfo";
         }
       const double max = number_in_file("/sys/fs/cgroup/memory.max", "");
       const double now = number_in_file("/sys/fs/cgroup/memory.current", "");
       if (max > 0. && now >= 0. && max - now < m.bytes)
         {
           m.bytes  = max - now;
-          m.source = "the memory left below the cgroup's limit (/sys/fs/cgroup/memory.max)";
+          m.source = "the memory left below the cgroup's limit, /sys/fs/cgroup/memory.max";
         }
       rlimit limit{};
       if (getrlimit(RLIMIT_AS, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY &&
           double(limit.rlim_cur) - 1e9 < m.bytes)
         {
           m.bytes  = std::max(0., double(limit.rlim_cur) - 1e9);
-          m.source = "the address-space limit (ulimit -v) less 1 GB for the libraries";
+          m.source = "the address-space limit, ulimit -v, less 1 GB for the libraries";
         }
       return m;
     }

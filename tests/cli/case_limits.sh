@@ -95,7 +95,7 @@ if ! ldd "$HYBEAM" 2> /dev/null | grep -q libasan; then
   { sed 's/set mode = fem/set mode = sph/' base.prm
     printf 'subsection sph\n  set particle spacing = 5e-5\nend\n'; } > sph_fine.prm
   expect 2 "SPH particles at sph/particle spacing = 5e-05 m" -- bash -c "ulimit -v 3000000 && exec '$HYBEAM' check sph_fine.prm"
-  expect 2 "the address-space limit (ulimit -v)" -- bash -c "ulimit -v 3000000 && exec '$HYBEAM' sph_fine.prm --output out --quiet"
+  expect 2 "the address-space limit, ulimit -v, less 1 GB" -- bash -c "ulimit -v 3000000 && exec '$HYBEAM' sph_fine.prm --output out --quiet"
 fi
 
 # A run name with a control character is refused, and the message shows
