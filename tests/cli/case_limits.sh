@@ -22,8 +22,9 @@ end
 PRM
 
 # Includes that fan out (each of 2000 lines including the next file, three
-# levels: 8e9 copies of the last file) stop at the total size limit, at
-# once instead of filling the memory.
+# levels: 8e9 copies of the last file) stop at the total size limit in
+# about a second (1.5 s measured; 60 s allowed for the sanitized build)
+# instead of filling the memory for hours.
 python3 - <<'PY'
 open('fan3.prm', 'w').write('# ' + 'x' * 1000 + '\n')
 for level in (2, 1, 0):
@@ -31,7 +32,7 @@ for level in (2, 1, 0):
 PY
 start=$SECONDS
 expect 2 "bytes; allowed: at most 4194304 bytes in all" -- "$HYBEAM" check fan0.prm
-(( SECONDS - start <= 20 )) || fail "the fan-out include took $((SECONDS - start)) s (allowed 20 s)"
+(( SECONDS - start <= 60 )) || fail "the fan-out include took $((SECONDS - start)) s (allowed 60 s)"
 # A symbolic link that points to itself is named as such, not as missing.
 ln -s loop.prm loop.prm
 printf 'include loop.prm\n' > with_loop.prm
