@@ -297,9 +297,11 @@ namespace hybeam
          {output_option,
           set_option,
           {"--overwrite", "replace the results of an earlier run in the folder (only the files "
-                          "HyBeam writes are removed)"},
+                          "HyBeam wrote there, listed in its .hybeam-files, are removed)"},
           {"--restart RUN_FOLDER",
-           "continue the run in RUN_FOLDER from its checkpoint (same case, same MPI ranks)"},
+           "continue the run in RUN_FOLDER from its checkpoint (same MPI ranks, same physics: "
+           "only the end time, the output, history, checkpoint and progress intervals, run/name "
+           "and the thread counts may change)"},
           {"--quiet", "nothing on the screen (log.txt gets everything)"},
           {"--timings", "print the wall time of each phase at the end (always in log.txt)"},
           help_option},

@@ -19,7 +19,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
+#include <map>
 #include <sstream>
 
 #include <unistd.h>
@@ -231,6 +233,8 @@ namespace hybeam
   {
     CaseSettings settings;
     settings.parse_parameters(prm);
+    if (!settings.name.empty())
+      check_run_name(settings.name);
     const std::string note = output_interval_note(prm);
     return (note.empty() ? "" : note + "\n") + (settings.dimension == 2 ?
                                                   describe_setup<2>(prm, settings) :
@@ -269,6 +273,113 @@ namespace hybeam
     return own.get("mode") == mode ? name : name + "-" + mode;
   }
 
+  namespace
+  {
+    // Every entry of @p prm as "section/entry" -> value.
+    std::map<std::string, std::string>
+    flatten(const dealii::ParameterHandler &prm)
+    {
+      std::ostringstream text;
+      prm.print_parameters(text, dealii::ParameterHandler::OutputStyle::ShortPRM);
+      std::map<std::string, std::string> entries;
+      std::vector<std::string>           path;
+      std::istringstream                 in(text.str());
+      for (std::string line; std::getline(in, line);)
+        {
+          line.erase(0, line.find_first_not_of(" \t"));
+          if (line.rfind("subsection ", 0) == 0)
+            path.push_back(line.substr(11));
+          else if (line == "end" && !path.empty())
+            path.pop_back();
+          else if (line.rfind("set ", 0) == 0)
+            {
+              const auto  eq = line.find('=');
+              std::string name =
+                line.substr(4, eq == std::string::npos ? std::string::npos : eq - 4);
+              name.erase(name.find_last_not_of(" \t") + 1);
+              std::string value = eq == std::string::npos ? "" : line.substr(eq + 1);
+              value.erase(0, value.find_first_not_of(" \t"));
+              value.erase(value.find_last_not_of(" \t") + 1);
+              std::string key;
+              for (const auto &p : path)
+                key += p + "/";
+              entries[key + name] = value;
+            }
+        }
+      return entries;
+    }
+
+    // "7850" and "7850.0", "4e-5" and "0.00004": the same value.
+    bool
+    same_number(const std::string &a, const std::string &b)
+    {
+      char        *end_a = nullptr, *end_b = nullptr;
+      const double x = std::strtod(a.c_str(), &end_a);
+      const double y = std::strtod(b.c_str(), &end_b);
+      return !a.empty() && !b.empty() && *end_a == '\0' && *end_b == '\0' && x == y;
+    }
+  } // namespace
+
+  const std::vector<std::string> &
+  restart_may_change()
+  {
+    static const std::vector<std::string> entries = {"run/end time",
+                                                     "run/output interval",
+                                                     "run/checkpoint interval",
+                                                     "run/progress interval",
+                                                     "output/history interval",
+                                                     "run/name",
+                                                     "fem/threads",
+                                                     "sph/threads"};
+    return entries;
+  }
+
+  std::string
+  check_restart_case(const std::string &folder, dealii::ParameterHandler &prm)
+  {
+    const std::string used = folder + "/used_parameters.prm";
+    HYBEAM_CHECK_INPUT(std::filesystem::is_regular_file(used), "--restart '", folder,
+                       "': the run folder has no used_parameters.prm, the record of the case "
+                       "that was run; rerun the case from the start.");
+    dealii::ParameterHandler before;
+    declare_case_parameters(before);
+    try
+      {
+        before.parse_input(used, "", true);
+      }
+    catch (const std::exception &e)
+      {
+        throw InputError("--restart '" + folder +
+                         "': cannot read its used_parameters.prm: " + prm::exception_text(e));
+      }
+    const auto         old_entries = flatten(before);
+    const auto         new_entries = flatten(prm);
+    const auto        &may         = restart_may_change();
+    std::ostringstream refused, changed;
+    unsigned int       n_refused = 0;
+    for (const auto &[key, value] : new_entries)
+      {
+        const auto it  = old_entries.find(key);
+        const auto old = it == old_entries.end() ? std::string("(absent)") : it->second;
+        if (old == value || same_number(old, value))
+          continue;
+        const bool allowed = std::find(may.begin(), may.end(), key) != may.end();
+        (allowed ? changed : refused) << (allowed ? "; " : "\n  ") << key << " = " << value
+                                      << " (the checkpoint's run: " << old << ")";
+        n_refused += allowed ? 0 : 1;
+      }
+    std::string allowed_list;
+    for (const auto &m : may)
+      allowed_list += (allowed_list.empty() ? "" : ", ") + m;
+    HYBEAM_CHECK_INPUT(n_refused == 0, "--restart '", folder,
+                       "': the case differs from the run of the checkpoint in ", n_refused,
+                       n_refused == 1 ? " entry" : " entries", ":", refused.str(),
+                       "\nA restart continues the same physics; it may change only ", allowed_list,
+                       ". Rerun the case from the start (another --output, or --overwrite).");
+    const std::string c = changed.str();
+    return c.empty() ? "" : c.substr(2);
+  }
+
   int
   run_case(const std::string &case_file, const RunOptions &options)
   {
@@ -292,7 +403,14 @@ namespace hybeam
     RunFolder         folder   = folder_options.restart ?
                                    RunFolder::at_path(options.restart_folder, folder_options, is_root) :
                                    RunFolder(name, folder_options, is_root);
-    if (is_root && !folder_options.restart)
+    // A restart continues the same physics: what the case may change is
+    // checked before the run folder is touched; the provenance then records
+    // the case as continued.
+    const std::string restart_changes =
+      folder_options.restart ?
+        (check_checkpoint(folder.path()), check_restart_case(folder.path(), prm)) :
+        "";
+    if (is_root)
       folder.write_provenance(case_file, prm);
     MPI_Barrier(MPI_COMM_WORLD);
 
@@ -301,7 +419,8 @@ namespace hybeam
     log.set_quiet(options.quiet);
     log.open_file(folder.file("log.txt"), folder_options.restart);
     if (folder_options.restart)
-      log << "--- restart ---" << std::endl;
+      log << "--- restart ---" << std::endl
+          << (restart_changes.empty() ? "" : "restart changes: " + restart_changes + "\n");
     log << "HyBeam: case '" << case_file << "', mode " << to_string(settings.mode) << ", "
         << settings.dimension << "D"
         << (settings.dimension == 2 ? " " + to_string(settings.stress_state) : "")
@@ -312,23 +431,32 @@ namespace hybeam
     const auto start = std::chrono::steady_clock::now();
     install_signal_handlers(); // a SIGTERM during setup stops at the first step
     std::string result;
+    bool        stepping = false; // setup passed: the run has begun its steps
+    auto        go       = [&](auto &sim) {
+      sim.show_timings(options.timings);
+      sim.set_case_file(case_file);
+      try
+        {
+          sim.run();
+        }
+      catch (...)
+        {
+          stepping = sim.stepping();
+          throw;
+        }
+      result = sim.result_line();
+    };
     try
       {
         if (settings.dimension == 2)
           {
             Simulation<2> sim(prm, settings, folder, log, folder_options.restart);
-            sim.show_timings(options.timings);
-            sim.set_case_file(case_file);
-            sim.run();
-            result = sim.result_line();
+            go(sim);
           }
         else
           {
             Simulation<3> sim(prm, settings, folder, log, folder_options.restart);
-            sim.show_timings(options.timings);
-            sim.set_case_file(case_file);
-            sim.run();
-            result = sim.result_line();
+            go(sim);
           }
       }
     catch (const NumericalFault &e)
@@ -339,6 +467,12 @@ namespace hybeam
     catch (const InputError &e)
       {
         log << "stopped: " << e.what() << std::endl;
+        // Refused during setup: a new run leaves the folder as it found it.
+        if (!stepping && !folder_options.restart && is_root)
+          {
+            log.close_file();
+            folder.roll_back();
+          }
         throw;
       }
     const double wall =

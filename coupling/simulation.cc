@@ -17,6 +17,7 @@
 #include <hybeam/io/json.h>
 #include <hybeam/io/log.h>
 #include <hybeam/io/run_folder.h>
+#include <hybeam/io/safe_file.h>
 #include <hybeam/io/vtk_writer.h>
 #include <hybeam/sph/sph_solver.h>
 
@@ -138,6 +139,17 @@ namespace hybeam
 
     using binary::get;
     using binary::put;
+
+    // A checkpoint's files carry its step, so a kill while one is written
+    // leaves the previous one whole: checkpoint/<stem>-step-<step><ext>;
+    // meta.txt, written last, says which step is the checkpoint.
+    std::string
+    checkpoint_file(const std::string  &stem,
+                    const std::uint64_t step,
+                    const std::string  &ext = ".bin")
+    {
+      return "checkpoint/" + stem + "-step-" + std::to_string(step) + ext;
+    }
   } // namespace
 
   void
@@ -208,6 +220,7 @@ namespace hybeam
     std::string
                 timing_table() const;
     bool        restart        = false;
+    bool        stepping       = false; ///< setup passed
     bool        timings_screen = false;
     std::string case_file;   ///< for the record in history.h5 and summary.json
     std::string result_line; ///< "result: <failure mode>, ..." of the last summary
@@ -218,6 +231,11 @@ namespace hybeam
     double                                good_time    = 0.;
     bool                                  good_written = false;
     std::chrono::steady_clock::time_point last_checkpoint;
+    // The history's length at the last good state, and the one a restart
+    // read from the checkpoint (absent in a checkpoint of an older HyBeam).
+    History::Length good_history_length;
+    History::Length history_length;
+    bool            have_history_length = false;
 
     CaseSettings     settings;
     const RunFolder &folder;
@@ -303,8 +321,16 @@ namespace hybeam
       for (const std::string q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
         cols.push_back({"probe" + std::to_string(k) + "_" + q,
                         q[0] == 'u' ? "m" : (q[0] == 'v' ? "m/s" : "Pa")});
+    History::Resume resume;
     if (restart)
-      read_checkpoint();
+      {
+        read_checkpoint();
+        resume.active      = true;
+        resume.time        = time;
+        resume.have_length = have_history_length;
+        resume.length      = history_length;
+        resume.h5_copy     = folder.file(checkpoint_file("history", step_number, ".h5"));
+      }
     if (is_root)
       {
         // What the run is, as history.h5's file attributes.
@@ -316,7 +342,7 @@ namespace hybeam
                                                 {"version", project_version},
                                                 {"git", git_hash}};
         history = std::make_unique<History>(folder.file("history.csv"), folder.file("history.h5"),
-                                            cols, restart, time, attributes);
+                                            cols, resume, attributes);
       }
     if (restart && is_root)
       pvd.load_until(time);
@@ -324,7 +350,7 @@ namespace hybeam
       output.history_interval = settings.end_time / 2000.;
     last_checkpoint = std::chrono::steady_clock::now();
     if (is_root)
-      std::filesystem::create_directories(folder.file("steps"));
+      safe_file::ensure_folder(folder.file("steps"));
     start_wall = last_progress = std::chrono::steady_clock::now();
   }
 
@@ -434,7 +460,7 @@ namespace hybeam
     const unsigned int rank  = Utilities::MPI::this_mpi_process(comm);
     const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
     if (is_root)
-      std::filesystem::create_directories(folder.file("steps/" + stem));
+      safe_file::ensure_folder(folder.file("steps/" + stem));
     MPI_Barrier(comm);
     if (model.fe)
       {
@@ -921,8 +947,10 @@ namespace hybeam
   {
     std::ostringstream s(std::ios::binary);
     save_state(s);
-    good_state   = std::move(s).str();
-    good_step    = step_number;
+    good_state = std::move(s).str();
+    good_step  = step_number;
+    if (history)
+      good_history_length = history->length();
     good_time    = time;
     good_written = in_series;
   }
@@ -937,61 +965,123 @@ namespace hybeam
     const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
     const unsigned int step  = state ? good_step : step_number;
     if (is_root)
-      std::filesystem::create_directories(folder.file("checkpoint"));
+      {
+        safe_file::ensure_folder(folder.file("checkpoint"));
+        // The histories up to now on disk, and history.h5 as it is then.
+        if (history)
+          history->copy_h5(folder.file(checkpoint_file("history", step, ".h5")));
+      }
     MPI_Barrier(comm);
-    const std::string name = folder.file("checkpoint/rank-" + std::to_string(rank) + ".bin");
+    const std::string name = folder.file(checkpoint_file("rank-" + std::to_string(rank), step));
     {
-      std::ofstream out(name + ".tmp", std::ios::binary | std::ios::trunc);
+      std::ostringstream out(std::ios::binary);
       put(out, checkpoint_magic);
       put(out, static_cast<std::uint64_t>(step));
       if (state)
         out.write(state->data(), static_cast<std::streamsize>(state->size()));
       else
         save_state(out);
-      out.flush();
-      HYBEAM_CHECK_INPUT(out.good(), "writing the checkpoint '", name, "' failed (disk full?).");
+      HYBEAM_CHECK_INPUT(out.good(), "writing the checkpoint '", name, "' failed.");
+      write_file_atomically(name, std::move(out).str());
     }
-    std::filesystem::rename(name + ".tmp", name);
     MPI_Barrier(comm);
     if (is_root)
       {
+        const History::Length length =
+          state ? good_history_length : (history ? history->length() : History::Length());
         std::ostringstream meta;
         meta << std::setprecision(17) << "step " << step << "\ntime " << (state ? good_time : time)
-             << "\nranks " << nproc << "\n";
+             << "\nranks " << nproc << "\nhistory_rows " << length.rows << "\nhistory_csv_bytes "
+             << length.csv_bytes << "\n";
         write_file_atomically(folder.file("checkpoint/meta.txt"), meta.str());
+        // meta.txt names the checkpoint: the files of other steps (and
+        // temporary files a kill left behind) go.
+        std::error_code   ec;
+        const std::string keep_suffix = "-step-" + std::to_string(step) + ".";
+        for (const auto &entry : std::filesystem::directory_iterator(folder.file("checkpoint"), ec))
+          {
+            const std::string n = entry.path().filename().string();
+            if (n == "meta.txt" || n == safe_file::manifest_name)
+              continue;
+            const bool ours = n.rfind("rank-", 0) == 0 || n.rfind("history-", 0) == 0 ||
+                              n.rfind("meta.txt.tmp.", 0) == 0;
+            if (ours &&
+                (n.find(keep_suffix) == std::string::npos || n.find(".tmp.") != std::string::npos))
+              std::filesystem::remove(entry.path(), ec);
+          }
       }
     last_checkpoint = std::chrono::steady_clock::now();
+  }
+
+  namespace
+  {
+    struct CheckpointHeader
+    {
+      std::uint64_t   step                = 0;
+      bool            have_history_length = false;
+      History::Length history_length;
+    };
+
+    // Read checkpoint/meta.txt of @p folder and open this rank's file in
+    // @p in after its header (magic and step), checking both.
+    CheckpointHeader
+    open_checkpoint(const std::string &folder, const MPI_Comm comm, std::ifstream &in)
+    {
+      const unsigned int rank  = Utilities::MPI::this_mpi_process(comm);
+      const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
+      const auto         file  = [&](const std::string &n) {
+        return (std::filesystem::path(folder) / n).string();
+      };
+      std::ifstream meta(file("checkpoint/meta.txt"));
+      HYBEAM_CHECK_INPUT(meta.good(), "--restart: no checkpoint in '", folder,
+                         "' (checkpoint/meta.txt is missing).");
+      CheckpointHeader h;
+      std::string      word;
+      double           meta_time  = 0.;
+      unsigned int     meta_ranks = 0;
+      meta >> word >> h.step >> word >> meta_time >> word >> meta_ranks;
+      // The histories' length (recorded since the checkpoint files carry
+      // their step).
+      if (meta >> word && word == "history_rows" && meta >> h.history_length.rows >> word &&
+          word == "history_csv_bytes" && meta >> h.history_length.csv_bytes)
+        h.have_history_length = true;
+      HYBEAM_CHECK_INPUT(meta_ranks == nproc, "--restart: the checkpoint was written by ",
+                         meta_ranks, " MPI ranks; restart with the same number (now ", nproc, ").");
+      std::string name = file(checkpoint_file("rank-" + std::to_string(rank), h.step));
+      if (!std::filesystem::exists(name))
+        name = file("checkpoint/rank-" + std::to_string(rank) + ".bin"); // older HyBeam
+      in.open(name, std::ios::binary);
+      std::uint64_t magic = 0, step = 0;
+      get(in, magic);
+      get(in, step);
+      HYBEAM_CHECK_INPUT(
+        !(in.good() && (magic >> 8) == (checkpoint_magic >> 8) && magic != checkpoint_magic),
+        "--restart: '", name, "' was written by another version of HyBeam (checkpoint format ",
+        static_cast<char>(magic & 0xff), "; this one reads format ",
+        static_cast<char>(checkpoint_magic & 0xff), "). Rerun the case from the start.");
+      HYBEAM_CHECK_INPUT(in.good() && magic == checkpoint_magic && step == h.step, "--restart: '",
+                         name, "' is not a checkpoint of step ", h.step, " of this run.");
+      return h;
+    }
+  } // namespace
+
+  void
+  check_checkpoint(const std::string &folder)
+  {
+    std::ifstream in;
+    open_checkpoint(folder, MPI_COMM_WORLD, in);
   }
 
   template <int dim>
   void
   Simulation<dim>::Impl::read_checkpoint()
   {
-    const unsigned int rank  = Utilities::MPI::this_mpi_process(comm);
-    const unsigned int nproc = Utilities::MPI::n_mpi_processes(comm);
-    std::ifstream      meta(folder.file("checkpoint/meta.txt"));
-    HYBEAM_CHECK_INPUT(meta.good(), "--restart: no checkpoint in '", folder.path(),
-                       "' (checkpoint/meta.txt is missing).");
-    std::string   word;
-    std::uint64_t meta_step  = 0;
-    double        meta_time  = 0.;
-    unsigned int  meta_ranks = 0;
-    meta >> word >> meta_step >> word >> meta_time >> word >> meta_ranks;
-    HYBEAM_CHECK_INPUT(meta_ranks == nproc, "--restart: the checkpoint was written by ", meta_ranks,
-                       " MPI ranks; restart with the same number (now ", nproc, ").");
-    const std::string name = folder.file("checkpoint/rank-" + std::to_string(rank) + ".bin");
-    std::ifstream     in(name, std::ios::binary);
-    std::uint64_t     magic = 0, step = 0;
-    get(in, magic);
-    get(in, step);
-    HYBEAM_CHECK_INPUT(
-      !(in.good() && (magic >> 8) == (checkpoint_magic >> 8) && magic != checkpoint_magic),
-      "--restart: '", name, "' was written by another version of HyBeam (checkpoint format ",
-      static_cast<char>(magic & 0xff), "; this one reads format ",
-      static_cast<char>(checkpoint_magic & 0xff), "). Rerun the case from the start.");
-    HYBEAM_CHECK_INPUT(in.good() && magic == checkpoint_magic && step == meta_step, "--restart: '",
-                       name, "' is not a checkpoint of step ", meta_step, " of this run.");
-    step_number = step;
+    std::ifstream          in;
+    const CheckpointHeader h = open_checkpoint(folder.path(), comm, in);
+    have_history_length      = h.have_history_length;
+    history_length           = h.history_length;
+    const std::uint64_t step = h.step;
+    step_number              = step;
     try
       {
         load_state(in);
@@ -1025,6 +1115,7 @@ namespace hybeam
   {
     Impl &s = *impl;
     s.setup();
+    s.stepping           = true;
     TimerOutput &timer   = s.model.timer();
     const double T       = s.settings.end_time;
     auto         dt_rule = [&]() {
@@ -1052,6 +1143,13 @@ namespace hybeam
     // The state at the start is the first good state (in the series unless
     // this is a restart).
     s.keep_good_state(!s.restart);
+    // A checkpoint of the start: a run killed at any later moment can be
+    // continued.
+    if (!s.restart)
+      {
+        TimerOutput::Scope t(timer, "checkpoint");
+        s.write_checkpoint();
+      }
     install_signal_handlers();
     const double eps = 1e-9 * T;
     while (s.time < T - eps)
@@ -1195,6 +1293,13 @@ namespace hybeam
   Simulation<dim>::result_line() const
   {
     return impl->result_line;
+  }
+
+  template <int dim>
+  bool
+  Simulation<dim>::stepping() const
+  {
+    return impl->stepping;
   }
 
   template <int dim>

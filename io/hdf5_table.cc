@@ -1,5 +1,6 @@
 #include <hybeam/core/exceptions.h>
 #include <hybeam/io/hdf5_table.h>
+#include <hybeam/io/safe_file.h>
 
 #include "hdf5_helpers.h"
 
@@ -196,8 +197,10 @@ namespace hybeam
     };
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     TemporaryFile f;
-    f.tmp = file_name + ".tmp";
-    f.id  = H5Fcreate(f.tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    // Created exclusively under a fresh temporary name (never through a
+    // link), then renamed into place.
+    f.tmp = safe_file::temporary_name(file_name);
+    f.id  = H5Fcreate(f.tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
     HYBEAM_CHECK_INPUT(f.id >= 0, "cannot create '", f.tmp, "'.");
     for (const auto &c : columns)
       {
@@ -221,9 +224,7 @@ namespace hybeam
     const herr_t closed = H5Fclose(f.id);
     f.id                = -1;
     check(closed >= 0, "close");
-    std::error_code ec;
-    std::filesystem::rename(f.tmp, file_name, ec);
-    HYBEAM_CHECK_INPUT(!ec, "cannot rename '", f.tmp, "' to '", file_name, "': ", ec.message());
     f.keep = true;
+    safe_file::rename_into_place(f.tmp, file_name);
   }
 } // namespace hybeam

@@ -3,62 +3,111 @@
 
 #include "hdf5_helpers.h"
 
+#include <hybeam/io/run_folder.h>
+#include <hybeam/io/safe_file.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <sstream>
+
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace hybeam
 {
   History::History(const std::string         &csv_file,
                    const std::string         &h5_name,
                    const std::vector<Column> &columns,
-                   const bool                 append,
-                   const double               restart_time,
+                   const Resume              &resume,
                    const Attributes          &attributes)
     : file(csv_file)
     , h5_file(h5_name)
     , cols(columns)
   {
+    row_text << std::setprecision(12);
     if (!h5_file.empty())
-      open_h5(append, restart_time, attributes);
-    if (append)
+      open_h5(resume, attributes);
+    open_csv(resume);
+    last_flush = std::chrono::steady_clock::now();
+  }
+
+  void
+  History::open_csv(const Resume &resume)
+  {
+    if (resume.active && resume.have_length)
       {
-        // Keep the header and the rows up to the restart time.
-        std::ifstream      in(file);
-        std::string        line;
-        std::ostringstream kept;
-        bool               header = true;
-        while (std::getline(in, line))
+        // Cut history.csv to the length the checkpoint recorded: the rows
+        // written after it (a torn one included) are dropped.
+        fd = safe_file::open_in_place(file, false);
+        struct stat st;
+        HYBEAM_CHECK_INPUT(::fstat(fd, &st) == 0, "cannot read the history file '", file, "'.");
+        const auto bytes = static_cast<unsigned long long>(st.st_size);
+        HYBEAM_CHECK_INPUT(bytes >= resume.length.csv_bytes, "--restart: the history file '", file,
+                           "' has ", bytes, " bytes, fewer than the ", resume.length.csv_bytes,
+                           " the checkpoint recorded; it was changed after the run. Rerun the "
+                           "case from the start.");
+        HYBEAM_CHECK_INPUT(::ftruncate(fd, static_cast<off_t>(resume.length.csv_bytes)) == 0,
+                           "cannot cut the history file '", file,
+                           "' to its checkpoint length: ", std::strerror(errno), ".");
+        std::string text(resume.length.csv_bytes, '\0');
+        const bool  read_ok =
+          ::pread(fd, text.data(), text.size(), 0) == static_cast<ssize_t>(text.size());
+        const auto lines =
+          static_cast<unsigned long long>(std::count(text.begin(), text.end(), '\n'));
+        HYBEAM_CHECK_INPUT(read_ok && !text.empty() && text.back() == '\n' &&
+                             lines == resume.length.rows + 1,
+                           "--restart: the history file '", file, "' does not hold the ",
+                           resume.length.rows,
+                           " whole rows the checkpoint recorded; it was changed after the run. "
+                           "Rerun the case from the start.");
+        ::lseek(fd, 0, SEEK_END);
+        csv_bytes    = resume.length.csv_bytes;
+        rows_written = resume.length.rows;
+        return;
+      }
+    std::string content;
+    if (resume.active)
+      {
+        // A checkpoint without the history's length: keep the header and
+        // the whole rows up to the restart time.
+        const int   in = safe_file::open_in_place(file, false);
+        std::string all;
+        char        buffer[65536];
+        for (ssize_t n; (n = ::read(in, buffer, sizeof(buffer))) > 0;)
+          all.append(buffer, static_cast<std::size_t>(n));
+        ::close(in);
+        bool header = true;
+        for (std::size_t start = 0, end; (end = all.find('\n', start)) != std::string::npos;
+             start             = end + 1)
           {
-            if (header)
-              {
-                kept << line << '\n';
-                header = false;
-                continue;
-              }
-            const double t = std::strtod(line.c_str(), nullptr);
-            if (t <= restart_time * (1 + 1e-12))
-              {
-                kept << line << '\n';
-                ++rows_written;
-              }
+                        const std::string line = all.substr(start, end + 1 - start);
+                        if (!header && !(std::strtod(line.c_str(), nullptr) <= resume.time * (1 + 1e-12)))
+              continue;
+            if (!header)
+              ++rows_written;
+            header = false;
+                        content += line;
           }
-        in.close();
-        out.open(file, std::ios::trunc);
-        out << kept.str();
       }
     else
       {
-        out.open(file, std::ios::trunc);
         for (unsigned int i = 0; i < cols.size(); ++i)
-          out << (i ? "," : "") << cols[i].name
-              << (cols[i].unit.empty() ? "" : " [" + cols[i].unit + "]");
-        out << '\n';
+          content +=
+            (i ? "," : "") + cols[i].name + (cols[i].unit.empty() ? "" : " [" + cols[i].unit + "]");
+        content += '\n';
       }
-    HYBEAM_CHECK_INPUT(out.good(), "cannot write the history file '", file, "'.");
-    out << std::setprecision(12);
-    last_flush = std::chrono::steady_clock::now();
+    const auto tmp = safe_file::create_temporary(file);
+    fd             = tmp.fd;
+    HYBEAM_CHECK_INPUT(safe_file::write_all(fd, content.data(), content.size()),
+                       "cannot write the history file '", file, "': ", std::strerror(errno), ".");
+    safe_file::rename_into_place(tmp.name, file);
+    csv_bytes = content.size();
   }
 
   namespace
@@ -87,6 +136,8 @@ namespace hybeam
         close_failed = true;
     if (h5 >= 0 && H5Fclose(h5) < 0)
       close_failed = true;
+    if (fd >= 0)
+      ::close(fd);
   }
 
   // HDF5 layout: one 1D dataset per column (growable, chunked, with a
@@ -95,11 +146,22 @@ namespace hybeam
   // consistent except during the flush itself (a kill -9 leaves the rows up
   // to the last flush).
   void
-  History::open_h5(const bool append, const double restart_time, const Attributes &attributes)
+  History::open_h5(const Resume &resume, const Attributes &attributes)
   {
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-    if (append)
+    if (resume.active)
       {
+        std::error_code ec;
+        if (!resume.h5_copy.empty() && std::filesystem::exists(resume.h5_copy, ec))
+          {
+            // The checkpoint's copy of history.h5 replaces the file: a kill
+            // while history.h5 was being written may have left it unreadable.
+            std::ifstream      in(resume.h5_copy, std::ios::binary);
+            std::ostringstream bytes;
+            bytes << in.rdbuf();
+            HYBEAM_CHECK_INPUT(in.good(), "--restart: cannot read '", resume.h5_copy, "'.");
+            write_file_atomically(h5_file, bytes.str());
+          }
         h5 = H5Fopen(h5_file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
         HYBEAM_CHECK_INPUT(h5 >= 0, "cannot open the history file '", h5_file, "' to continue it.");
         for (const auto &c : cols)
@@ -109,25 +171,39 @@ namespace hybeam
                                "'.");
             h5_sets.push_back(d);
           }
-        // Keep the rows up to the restart time.
+        // Keep the rows up to the checkpoint.
         const hid_t space = H5Dget_space(h5_sets[0]);
         hsize_t     n     = 0;
         H5Sget_simple_extent_dims(space, &n, nullptr);
         H5Sclose(space);
-        std::vector<double> t(n);
-        if (n > 0)
-          H5Dread(h5_sets[0], H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data());
         hsize_t keep = 0;
-        while (keep < n && t[keep] <= restart_time * (1 + 1e-12))
-          ++keep;
+        if (resume.have_length)
+          {
+            keep = resume.length.rows;
+            HYBEAM_CHECK_INPUT(n >= keep, "--restart: the history file '", h5_file, "' has ", n,
+                               " rows, fewer than the ", keep,
+                               " the checkpoint recorded. Rerun the case from the start.");
+          }
+        else
+          {
+            std::vector<double> t(n);
+            if (n > 0)
+              H5Dread(h5_sets[0], H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data());
+            while (keep < n && t[keep] <= resume.time * (1 + 1e-12))
+              ++keep;
+          }
         for (const auto d : h5_sets)
           H5Dset_extent(d, &keep);
         h5_rows = keep;
         H5Fflush(h5, H5F_SCOPE_GLOBAL);
         return;
       }
-    h5 = H5Fcreate(h5_file.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    HYBEAM_CHECK_INPUT(h5 >= 0, "cannot create the history file '", h5_file, "'.");
+    // Created exclusively under a temporary name (never through a link)
+    // and renamed into place.
+    const std::string tmp = safe_file::temporary_name(h5_file);
+    h5                    = H5Fcreate(tmp.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+    HYBEAM_CHECK_INPUT(h5 >= 0, "cannot create the history file '", tmp, "'.");
+    safe_file::rename_into_place(tmp, h5_file);
     for (const auto &c : cols)
       {
         hsize_t     dims = 0, maxdims = H5S_UNLIMITED, chunk = 256;
@@ -198,9 +274,22 @@ namespace hybeam
   void
   History::add_row(const std::vector<double> &values)
   {
+    // One write() per row: a kill leaves whole rows.
+    row_text.str("");
     for (unsigned int i = 0; i < values.size(); ++i)
-      out << (i ? "," : "") << values[i];
-    out << '\n';
+      row_text << (i ? "," : "") << values[i];
+    row_text << '\n';
+    const std::string row = row_text.str();
+    if (!safe_file::write_all(fd, row.data(), row.size()))
+      {
+        const std::string why = std::strerror(errno);
+        // Cut a partly written row off again.
+        if (::ftruncate(fd, static_cast<off_t>(csv_bytes)) == 0)
+          ::lseek(fd, 0, SEEK_END);
+        throw InputError("writing the history file '" + file + "' failed (" + why +
+                         "; disk full?).");
+      }
+    csv_bytes += row.size();
     ++rows_written;
     if (h5 >= 0)
       pending.push_back(values);
@@ -212,9 +301,21 @@ namespace hybeam
   void
   History::flush()
   {
-    out.flush();
-    HYBEAM_CHECK_INPUT(out.good(), "writing the history file '", file, "' failed (disk full?).");
     write_h5_rows();
     last_flush = std::chrono::steady_clock::now();
+  }
+
+  void
+  History::copy_h5(const std::string &copy_name)
+  {
+    flush();
+    if (h5 < 0)
+      return;
+    std::ifstream      in(h5_file, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    HYBEAM_CHECK_INPUT(in.good(), "cannot read the history file '", h5_file,
+                       "' for the checkpoint.");
+    write_file_atomically(copy_name, bytes.str());
   }
 } // namespace hybeam

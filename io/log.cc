@@ -1,4 +1,7 @@
 #include <hybeam/io/log.h>
+#include <hybeam/io/safe_file.h>
+
+#include <filesystem>
 
 #include <unistd.h>
 
@@ -69,7 +72,21 @@ namespace hybeam
   {
     if (!active)
       return;
-    file.open(file_name, append ? std::ios::app : std::ios::trunc);
+    // The file is HyBeam's own regular file, never a link: created
+    // exclusively (a new log) or checked to be one (a restart appends).
+    std::error_code ec;
+    if (!append)
+      std::filesystem::remove(file_name, ec); // a link itself, not what it points to
+    ::close(safe_file::open_in_place(file_name, true));
+    file.open(file_name, std::ios::app);
+  }
+
+  void
+  Log::close_file()
+  {
+    flush();
+    if (file.is_open())
+      file.close();
   }
 
   void

@@ -65,7 +65,6 @@ namespace hybeam
     void
     write_with(Writer *writer, const std::string &file_name)
     {
-      const std::string tmp = file_name + ".tmp";
       writer->SetDataModeToBinary();
       writer->SetCompressorTypeToZLib();
       // VTK writes into memory and the file is written here: when VTK's own
@@ -75,21 +74,10 @@ namespace hybeam
       // heap (found by AddressSanitizer in robustness.disk_full).
       writer->WriteToOutputStringOn();
       const bool encoded = writer->Write() == 1 && writer->GetErrorCode() == 0;
-      bool       written = false;
-      if (encoded)
-        {
-          std::ofstream      out(tmp, std::ios::binary);
-          const std::string &text = writer->GetOutputString();
-          out.write(text.data(), static_cast<std::streamsize>(text.size()));
-          out.close();
-          written = !out.fail();
-          if (!written)
-            std::remove(tmp.c_str());
-        }
-      HYBEAM_CHECK_INPUT(written, "cannot write '", file_name,
+      HYBEAM_CHECK_INPUT(encoded, "cannot write '", file_name,
                          "' (disk full or folder not writable?).");
-      HYBEAM_CHECK_INPUT(std::rename(tmp.c_str(), file_name.c_str()) == 0, "cannot rename '", tmp,
-                         "' to '", file_name, "'.");
+      // Through an exclusively created temporary file and a rename.
+      write_file_atomically(file_name, writer->GetOutputString());
     }
   } // namespace
 

@@ -28,7 +28,8 @@ def old_format_check(case_file, B, args):
     C = B + "-old-format"
     shutil.rmtree(C, ignore_errors=True)
     shutil.copytree(B, C)
-    name = os.path.join(C, "checkpoint", "rank-0.bin")
+    step = open(os.path.join(C, "checkpoint", "meta.txt")).read().split()[1]
+    name = os.path.join(C, "checkpoint", f"rank-0-step-{step}.bin")
     with open(name, "r+b") as f:
         magic = f.read(8)
         check(magic == b"50maeByH", f"the checkpoint starts with the magic HyBeam05 ({magic!r})")

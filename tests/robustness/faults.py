@@ -91,7 +91,7 @@ for name, prm, sets, words, fault_step in [
     if ranks > 1:
         files = sorted(os.listdir(os.path.join(folder, "checkpoint")))
         check(int(meta["ranks"]) == ranks and
-              all(f"rank-{r}.bin" in files for r in range(ranks)),
+              all(f"rank-{r}-step-{meta['step']}.bin" in files for r in range(ranks)),
               f"{name}: a checkpoint file of each of the {ranks} ranks ({files})")
 
 # The other numerical faults, each from a real run: an inverted element

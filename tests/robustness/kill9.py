@@ -2,7 +2,8 @@
 solution.pvd parses as XML (it is rewritten through a temporary file and a
 rename), ParaView's reader opens it if pvpython is there, and history.h5
 opens with h5py and h5dump with the rows up to its last flush (rows are
-written in batches followed by H5Fflush, at least every 2 s of wall time)."""
+written in batches followed by H5Fflush, at least every 2 s of wall time);
+history.csv ends with a whole row (each row is written whole)."""
 import os
 import signal
 import subprocess
@@ -37,6 +38,11 @@ with h5py.File(os.path.join(folder, "history.h5"), "r") as f:
     check(n > 0, f"history.h5 opens after kill -9 with {n} rows")
     t = f["time"][:]
     check(all(b > a for a, b in zip(t, t[1:])), "its times increase")
+text = open(os.path.join(folder, "history.csv"), "rb").read()
+rows = text.split(b"\n")
+check(text.endswith(b"\n") and len({r.count(b",") for r in rows[:-1]}) == 1,
+      f"history.csv holds only whole rows after kill -9 ({len(rows) - 2} rows, each written by "
+      "one write)")
 d = subprocess.run(["h5dump", "-H", os.path.join(folder, "history.h5")], capture_output=True)
 check(d.returncode == 0, "h5dump opens it too")
 pv = shutil.which("pvpython")

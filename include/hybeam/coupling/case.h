@@ -55,6 +55,21 @@ namespace hybeam
   std::string
   output_interval_note(dealii::ParameterHandler &prm);
 
+  /// The entries a restart may change (section/entry): the end time, the
+  /// output, history, checkpoint and progress intervals, run/name and the
+  /// thread counts; everything else is the physics of the checkpoint.
+  const std::vector<std::string> &
+  restart_may_change();
+
+  /**
+   * Compare the case @p prm (with its overrides) with the one the run in
+   * @p folder ran (its used_parameters.prm). Throws InputError naming every
+   * entry that differs and may not change (restart_may_change()); returns
+   * the allowed changes ("key = new (the checkpoint's run: old); ...").
+   */
+  std::string
+  check_restart_case(const std::string &folder, dealii::ParameterHandler &prm);
+
   /// Run a case from start to end (or restart). Returns the exit code.
   int
   run_case(const std::string &case_file, const RunOptions &options);

@@ -56,6 +56,12 @@ namespace hybeam
   /// Set by SIGINT/SIGTERM: the run writes a checkpoint and stops.
   void
   install_signal_handlers();
+
+  /// Check that @p folder holds a checkpoint this HyBeam can continue on
+  /// this number of MPI ranks (meta.txt, the format and step of this rank's
+  /// file); throws InputError before anything is written.
+  void
+  check_checkpoint(const std::string &folder);
   bool
   interrupt_requested();
 
@@ -104,6 +110,10 @@ namespace hybeam
     /// last summary.json written (empty before).
     const std::string &
     result_line() const;
+    /// Whether setup passed and the run began its steps (a refusal before
+    /// leaves the run folder as it was found).
+    bool
+    stepping() const;
 
     const StepReport &
     last_report() const

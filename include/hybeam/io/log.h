@@ -22,6 +22,9 @@ namespace hybeam
     /// Start copying to @p file_name (appending when @p append).
     void
     open_file(const std::string &file_name, bool append);
+    /// Stop copying to the file (the screen goes on).
+    void
+    close_file();
     void
     set_quiet(bool quiet);
     void

@@ -61,13 +61,33 @@ namespace hybeam
     void
     write_provenance(const std::string &case_file, const dealii::ParameterHandler &prm) const;
 
+    /// Whether this run created the folder (it did not exist before).
+    bool
+    created() const
+    {
+      return created_folder;
+    }
+
+    /// Undo a run refused during its setup: remove the files and folders
+    /// this process wrote there (and the folder if it created it), so the
+    /// folder is as the run found it.
+    void
+    roll_back() const;
+
   private:
     RunFolder() = default;
     void
     prepare(const Options &options, bool is_root_rank);
 
     std::string folder;
+    bool        created_folder = false;
   };
+
+  /// Refuse a run/name that is not a plain folder name of printable
+  /// characters (InputError naming the value, control characters shown as
+  /// \xNN).
+  void
+  check_run_name(const std::string &name);
 
   /// Write @p content to @p file_name through a temporary file and a rename,
   /// so a crash never leaves a half-written file. Throws InputError on
