@@ -202,6 +202,13 @@ namespace hybeam
     {
       Model<dim> model(prm);
       model.setup();
+      // The probes must lie in the body (the run checks the same before it
+      // writes anything).
+      OutputParameters output;
+      output.parse_parameters(prm);
+      for (const auto &p : output.probes)
+        HYBEAM_CHECK_INPUT(model.probe(p).found, "output/probes: the point (", p,
+                           ") is not inside the body.");
       const double dt    = std::min(model.time_step(), settings.maximum_time_step);
       const double steps = settings.end_time / dt;
       // Cost of one step on one core, from the benchmark figures
@@ -404,13 +411,14 @@ namespace hybeam
                                    RunFolder::at_path(options.restart_folder, folder_options, is_root) :
                                    RunFolder(name, folder_options, is_root);
     // A restart continues the same physics: what the case may change is
-    // checked before the run folder is touched; the provenance then records
-    // the case as continued.
+    // checked before the run folder is touched. original.prm and
+    // used_parameters.prm stay the record of the case as it was started
+    // (the studies recognise their runs by it); log.txt gets the changes.
     const std::string restart_changes =
       folder_options.restart ?
         (check_checkpoint(folder.path()), check_restart_case(folder.path(), prm)) :
         "";
-    if (is_root)
+    if (is_root && !folder_options.restart)
       folder.write_provenance(case_file, prm);
     MPI_Barrier(MPI_COMM_WORLD);
 

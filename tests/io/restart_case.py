@@ -2,8 +2,8 @@
 
 1. A finished run continued with a later end time (an allowed change):
    exit 0, the log names the change, used_parameters.prm of the folder
-   records the case as continued (the new end time), and the history ends
-   at the new end time.
+   stays the record of the case as it was started (what later restarts and
+   the studies compare with), and the history ends at the new end time.
 2. The same folder restarted with the density and the elements through the
    thickness changed: refused (exit 2), the message names both entries with
    their values in the checkpoint's run and now, and every file of the run
@@ -45,7 +45,8 @@ log = open(os.path.join(R, "log.txt")).read()
 check("restart changes: run/end time = 8e-5 (the checkpoint's run: 4e-5)" in log,
       "the log names the change of run/end time")
 used = open(os.path.join(R, "used_parameters.prm")).read().replace(" ", "")
-check("setendtime=8e-5" in used, "used_parameters.prm records the new end time")
+check("setendtime=4e-5" in used and "setdensity=7850" in used,
+      "used_parameters.prm stays the record of the case as started (end time 4e-5)")
 rows = open(os.path.join(R, "history.csv")).read().splitlines()
 t_last = float(rows[-1].split(",")[0])
 check(abs(t_last - 8e-5) < 1e-12, f"the history ends at the new end time ({t_last:g} s)")
