@@ -27,7 +27,7 @@ NL = b"\n"
 
 KILLS = int(os.environ.get("HYBEAM_KILLS", "20"))
 case_file = case("fem_cantilever/cantilever.prm")
-sets = ["run/end time=0.004", "output/history interval=2e-6", "run/output interval=0.001",
+sets = ["run/end time=0.002", "output/history interval=1e-6", "run/output interval=0.0005",
         "run/checkpoint interval=0.05"]
 args = sum([["--set", s] for s in sets], [])
 
@@ -73,10 +73,13 @@ while kills < KILLS:
               f"({text.count(NL) - 1} rows)")
 print(f"{kills} kills ({restarts} during restarted runs, {fresh} during fresh ones) in "
       f"{time.time() - t0:.1f} s")
-check(started, "a checkpoint exists after the kills")
-q = subprocess.run([HYBEAM, case_file, "--restart", B, "--quiet"] + args,
+check(restarts >= KILLS // 4, f"{restarts} of the kills hit restarted runs (at least {KILLS // 4})")
+# The last run: a restart, or a fresh run if the last kill came before the
+# first checkpoint of a fresh run.
+last = ["--restart", B] if started else ["--output", out, "--overwrite"]
+q = subprocess.run([HYBEAM, case_file, "--quiet"] + last + args,
                    capture_output=True, text=True, timeout=600)
-check(q.returncode == 0, f"the last --restart runs to the end (exit {q.returncode}) "
+check(q.returncode == 0, f"the last run ({last[0]}) runs to the end (exit {q.returncode}) "
       f"{q.stderr.strip()[-300:]}")
 ca = open(os.path.join(A, "history.csv"), "rb").read()
 cb = open(os.path.join(B, "history.csv"), "rb").read()
