@@ -103,7 +103,10 @@ endforeach()
 # study drivers in studies.ballistic_limit, studies.compare and the unit
 # tests of the search).
 # sph.test_sph_waves (bar wave and oscillating plate, both neighbour modes)
-# alone takes about 16 minutes there. `ctest -LE slow` in the sanitized build runs
+# alone takes about 16 minutes there. robustness.kill9_restart (20 kills and
+# restarts, 2.5 minutes there) checks what the write path leaves on disk; the
+# sanitizers see that path in io.safe_writes, io.restart_case, io.restart and
+# robustness.kill9. `ctest -LE slow` in the sanitized build runs
 # them all.
 set(_not_sanitize_label
   sph.test_sph_waves
@@ -111,7 +114,8 @@ set(_not_sanitize_label
   fem.one_point_q1 fem.clamped_beam_perfectly_plastic
   coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes
-  studies.finished_impacts studies.compare_can_fail studies.tables_and_progress)
+  studies.finished_impacts studies.compare_can_fail studies.tables_and_progress
+  robustness.kill9_restart)
 get_property(_all_tests DIRECTORY PROPERTY TESTS)
 foreach(_t ${_all_tests})
   if(NOT _t IN_LIST _not_sanitize_label)
