@@ -80,7 +80,8 @@ namespace hybeam
     {
       name = prm.get("name");
       for (const char c : name)
-        HYBEAM_CHECK_INPUT(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f, "run/name = '", name,
+        HYBEAM_CHECK_INPUT(static_cast<unsigned char>(c) >= 0x20 && c != 0x7f, "run/name = '",
+                           internal::printable(name, false),
                            "' holds a control character; allowed: a plain folder name of "
                            "printable characters (no '/').");
       end_time                = prm::get_positive(prm, "end time", "run/end time");

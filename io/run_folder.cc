@@ -59,18 +59,8 @@ namespace hybeam
   void
   check_run_name(const std::string &name)
   {
-    std::string shown;
-    bool        control = false;
-    for (const char c : name)
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-        {
-          control = true;
-          char code[8];
-          std::snprintf(code, sizeof(code), "\\x%02x", static_cast<unsigned char>(c));
-          shown += code;
-        }
-      else
-        shown += c;
+    const std::string shown   = internal::printable(name, false);
+    const bool        control = shown != name;
     HYBEAM_CHECK_INPUT(!control, "run/name = '", shown,
                        "' is not allowed: it holds a newline or another control character; "
                        "allowed: a plain folder name of printable characters (no '/').");

@@ -94,6 +94,17 @@ for name, status in (("v_7", "interrupted"), ("v_11", None)):
         with open(os.path.join(FOLDER, name, "summary.json"), "w") as fh:
             json.dump({"status": status}, fh)
 
+# A completed run that did not fail and whose impact had not finished is
+# continued by the resumed search (docs/studies.md, "finished impacts"),
+# not kept as it is; which runs these are depends on where the SIGTERM fell.
+def continued_on_resume(name):
+    with open(os.path.join(FOLDER, name, "summary.json")) as fh:
+        s = json.load(fh)
+    return not s.get("through_crack") and not (s.get("impact") or {}).get("finished", True)
+
+
+to_continue = {name for name in before if continued_on_resume(name)}
+
 # 2. Resume.
 start = time.time()
 q = subprocess.run(CMD, capture_output=True, text=True, timeout=1800)
@@ -102,6 +113,11 @@ print(q.stdout[-4000:], q.stderr[-2000:])
 t.check(q.returncode == 0, f"resumed search exits 0 (got {q.returncode}; {t2:.1f} s)")
 for name, mtime in sorted(before.items()):
     f = os.path.join(FOLDER, name, "summary.json")
+    if name in to_continue:
+        t.check(f"{name}: did not fail, but its impact has not finished" in q.stdout,
+                f"{name}, completed before the interruption with its impact unfinished, is "
+                "continued (log line)")
+        continue
     t.check(f"{name}: completed earlier, not rerun" in q.stdout and
             os.stat(f).st_mtime_ns == mtime,
             f"{name} finished before the interruption is not rerun (log line, mtime unchanged)")

@@ -26,18 +26,19 @@ namespace hybeam
    */
   namespace internal
   {
-    /// @p text with control characters (but line breaks and tabs) written
+    /// @p text with control characters (but line breaks and tabs, unless
+    /// @p keep_line_breaks is false: a value quoted in a message) written
     /// as \xNN, so that text from a case file cannot move the cursor,
     /// change colours or clear the terminal when a message shows it.
     inline std::string
-    printable(const std::string &text)
+    printable(const std::string &text, const bool keep_line_breaks = true)
     {
       std::string out;
       out.reserve(text.size());
       for (const char c : text)
         {
           const auto u = static_cast<unsigned char>(c);
-          if ((u < 0x20 && c != '\n' && c != '\t') || u == 0x7f)
+          if ((u < 0x20 && !(keep_line_breaks && (c == '\n' || c == '\t'))) || u == 0x7f)
             {
               const char *hex = "0123456789abcdef";
               out += "\\x";
