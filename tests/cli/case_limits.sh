@@ -91,8 +91,11 @@ n_checked=$((n_checked + 1))
 expect 0 "memory estimate: about 0.2" -- "$HYBEAM" check base.prm
 # The address-space limit (ulimit -v) counts: an SPH case of about 3.7 GB
 # fits this machine but not a 3 GB limit. (Under AddressSanitizer, whose
-# shadow memory needs an unlimited address space, this part is skipped.)
-if ! ldd "$HYBEAM" 2> /dev/null | grep -q libasan; then
+# shadow memory needs an unlimited address space, this part is skipped. The
+# library list is read whole: with pipefail, `ldd | grep -q` can fail on
+# SIGPIPE when grep stops at the first match.)
+linked=$(ldd "$HYBEAM" 2> /dev/null)
+if [[ $linked != *libasan* ]]; then
   { sed 's/set mode = fem/set mode = sph/' base.prm
     printf 'subsection sph\n  set particle spacing = 5e-5\nend\n'; } > sph_fine.prm
   expect 2 "SPH particles at sph/particle spacing = 5e-05 m" -- bash -c "ulimit -v 3000000 && exec '$HYBEAM' check sph_fine.prm"
