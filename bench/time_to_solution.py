@@ -4,7 +4,7 @@ the build under test) run each case in turn, in the same minutes, one run at
 a time (wall times must not share the cores).
 
     python3 bench/time_to_solution.py OLD_HYBEAM NEW_HYBEAM [--suite default,long,ballistic]
-                                      [--rounds N] [--out DIR]
+                                      [--rounds N] [--out DIR] [--new-set KEY=VALUE ...]
 
 Suites (names as in bench/README.md):
   default    cases/notched_beam in the three modes (hybrid, sph, fem)
@@ -18,6 +18,9 @@ broken-spring time (or the critical-velocity bracket of a search), and the
 ratios the targets in bench/README.md are set on. The baseline binary is a
 build of the old revision in its own folder:
     git worktree add /tmp/old REV && (cd /tmp/old && scripts/build)
+Where the new build has an entry the baseline lacks, --new-set gives the new
+binary the value that reproduces the baseline's physics, e.g. --new-set
+"geometry/notch/root radius=0" against a baseline with sharp notches only.
 """
 import argparse
 import json
@@ -35,6 +38,8 @@ ap.add_argument("--suite", default="default,long,ballistic")
 ap.add_argument("--rounds", type=int, default=1)
 ap.add_argument("--out", default="bench-time-to-solution")
 ap.add_argument("--ratios", default="10,25,50,100", help="span/thickness of the long suite")
+ap.add_argument("--new-set", action="append", default=[], metavar="KEY=VALUE",
+                help="an entry set for the new binary only (see above)")
 a = ap.parse_args()
 src = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -68,10 +73,11 @@ def run(binary, tag, name, kind, args):
     if os.path.isdir(folder):
         shutil.rmtree(folder)
     os.makedirs(folder)
+    extra = [x for kv in a.new_set for x in ("--set", kv)] if tag == "new" else []
     if kind == "run":
-        cmd = [binary] + args + ["--output", folder, "--quiet", "--set", "run/name=run"]
+        cmd = [binary] + args + extra + ["--output", folder, "--quiet", "--set", "run/name=run"]
     else:
-        cmd = [binary] + args + ["--output", folder]
+        cmd = [binary] + args + extra + ["--output", folder]
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.time() - t0

@@ -17,9 +17,11 @@ namespace hybeam
     {
       if (s == "rectangular")
         return Notch::Shape::rectangular;
+      if (s == "u" || s == "U")
+        return Notch::Shape::u;
       if (s == "v" || s == "V")
         return Notch::Shape::v;
-      throw InputError(where + " shape = '" + s + "' is not known; allowed: rectangular, v.");
+      throw InputError(where + " shape = '" + s + "' is not known; allowed: rectangular, u, v.");
     }
 
     Notch::Face
@@ -47,6 +49,68 @@ namespace hybeam
       return x;
     }
 
+    // The V notch with a root circle, in the notch frame (s from the centre
+    // line, d the depth below the face): the flanks run from the face points
+    // (+-w/2, 0) to the sharp tip they would meet at, depth `tip`; the root
+    // circle of radius r, centre (0, centre) = (0, depth - r), touches them
+    // at (+-tangent_s, tangent_d). Tangency (distance r from the centre to
+    // a flank) gives, with k = 2/w and c = depth - r,
+    //   tip = (c + r sqrt(1 + k^2 (c^2 - r^2))) / (1 - r^2 k^2).
+    struct RoundedV
+    {
+      double half, r, centre, tip, sin_a, cos_a, tangent_s, tangent_d;
+      bool   valid; ///< r < w/2 and the tangent points below the face
+    };
+
+    RoundedV
+    rounded_v(const Notch &n, const double r)
+    {
+      RoundedV v{};
+      v.half         = 0.5 * n.width;
+      v.r            = r;
+      v.centre       = n.depth - r;
+      const double k = 1. / v.half;
+      const double q = 1. + k * k * (v.centre * v.centre - r * r);
+      v.valid        = r * k < 1. && q >= 0.;
+      v.tip          = v.valid ? (v.centre + r * std::sqrt(q)) / (1. - r * r * k * k) : n.depth;
+      const double a = std::atan2(v.half, v.tip); // half-angle between flank and centre line
+      v.sin_a        = std::sin(a);
+      v.cos_a        = std::cos(a);
+      v.tangent_s    = r * v.cos_a;
+      v.tangent_d    = v.centre + r * v.sin_a;
+      v.valid        = v.valid && v.tangent_d > 0.;
+      return v;
+    }
+
+    // A convex function of the point (s from the centre line, d depth below
+    // the face) whose value is <= 0 exactly on the closed notch and which
+    // grows like the distance from it outside: max(-d, dist(p, K) - r),
+    // where K is the notch shrunk by its root radius r and continued above
+    // the face (a wedge with its apex at the root circle's centre for a V
+    // notch, a strip of half-width w/2 - r ending at depth - r for U and
+    // rectangular ones). Used for the line-of-sight test of a segment.
+    double
+    notch_excess(const Notch &n, const double s, const double d)
+    {
+      const double r     = n.radius();
+      const double sigma = std::abs(s);
+      double       dist;
+      if (n.shape == Notch::Shape::v)
+        {
+          const RoundedV v  = rounded_v(n, r);
+          const double   vs = sigma, vd = d - v.centre;        // from the apex of K
+          const double   normal = vs * v.cos_a + vd * v.sin_a; // out of the flank
+          const double   along  = vs * v.sin_a - vd * v.cos_a; // up the flank
+          dist                  = normal <= 0. ? 0. : (along >= 0. ? normal : std::hypot(vs, vd));
+        }
+      else
+        {
+          const double a = 0.5 * n.width - r, b = n.depth - r;
+          dist = std::hypot(std::max(sigma - a, 0.), std::max(d - b, 0.));
+        }
+      return std::max(-d, dist - r);
+    }
+
     std::vector<double>
     unique_sorted(std::vector<double> v, const double tol)
     {
@@ -62,7 +126,40 @@ namespace hybeam
   std::string
   Notch::to_string(const Shape s)
   {
-    return s == Shape::rectangular ? "rectangular" : "v";
+    switch (s)
+      {
+        case Shape::rectangular:
+          return "rectangular";
+        case Shape::u:
+          return "u";
+        case Shape::v:
+          return "v";
+      }
+    return "?";
+  }
+
+  double
+  Notch::radius() const
+  {
+    return shape == Shape::rectangular ? 0. : root_radius;
+  }
+
+  double
+  Notch::max_root_radius() const
+  {
+    if (shape == Shape::rectangular)
+      return 0.;
+    if (shape == Shape::u)
+      return std::min(0.5 * width, depth);
+    // V: bisection for the largest radius whose root circle still meets
+    // both flanks below the face.
+    double lo = 0., hi = 0.5 * width;
+    for (unsigned int i = 0; i < 60; ++i)
+      {
+        const double mid                        = 0.5 * (lo + hi);
+        (rounded_v(*this, mid).valid ? lo : hi) = mid;
+      }
+    return lo;
   }
 
   std::string
@@ -113,9 +210,12 @@ namespace hybeam
 
       prm.enter_subsection("notch");
       {
-        prm::declare_selection(prm, "shape", "none", {"none", "rectangular", "v"},
-                               "The main notch: none, rectangular, or v (V-shaped, "
-                               "tip at the given depth).");
+        prm::declare_selection(prm, "shape", "none", {"none", "rectangular", "u", "v"},
+                               "The main notch: none, rectangular (a box with sharp "
+                               "corners), u (the box with its root corners rounded to "
+                               "the root radius; radius = width/2 gives a semicircular "
+                               "root) or v (V-shaped, its flanks tangent to the root "
+                               "circle, the deepest point at the given depth).");
         prm::declare_selection(prm, "face", "bottom", {"bottom", "top", "left", "right"},
                                "Face the notch is cut into: bottom (opposite the "
                                "striker), top (struck face), or left/right (plate "
@@ -126,13 +226,21 @@ namespace hybeam
         prm::declare_positive(prm, "depth", 0.002, "m", "Notch depth into the body.");
         prm::declare_positive(prm, "width", 0.001, "m",
                               "Notch width at the face (the base of a V notch).");
+        prm::declare_real(prm, "root radius", Notch::default_root_radius, 0., 1e3, "m",
+                          "Radius of the notch root: the tip of a V notch, the root "
+                          "corners of a U notch (not used by a rectangular one). 0 "
+                          "gives a sharp root, a stress singularity whose strains grow "
+                          "without bound as the resolution is refined. Default: the "
+                          "0.25 mm of the Charpy V notch (ISO 148-1).");
       }
       prm.leave_subsection();
 
       prm.declare_entry("additional notches", "", dealii::Patterns::Anything(),
                         "Further notches, separated by ';', each as 'shape face "
-                        "position depth width' with SI lengths, e.g. "
-                        "'v bottom 0.04 0.002 0.001; rectangular top -0.04 0.001 0.0005'.");
+                        "position depth width [root radius]' with SI lengths (root "
+                        "radius: as geometry/notch/root radius, whose default it "
+                        "takes when left out), e.g. 'v bottom 0.04 0.002 0.001; "
+                        "u top -0.04 0.001 0.0005 0.0001'.");
 
       prm.enter_subsection("velocity patch");
       {
@@ -182,11 +290,12 @@ namespace hybeam
         if (shape != "none")
           {
             Notch n;
-            n.shape    = shape_from_string(shape, "geometry/notch");
-            n.face     = face_from_string(prm.get("face"), "geometry/notch");
-            n.position = prm.get_double("position");
-            n.depth    = prm::get_positive(prm, "depth", "geometry/notch/depth");
-            n.width    = prm::get_positive(prm, "width", "geometry/notch/width");
+            n.shape       = shape_from_string(shape, "geometry/notch");
+            n.face        = face_from_string(prm.get("face"), "geometry/notch");
+            n.position    = prm.get_double("position");
+            n.depth       = prm::get_positive(prm, "depth", "geometry/notch/depth");
+            n.width       = prm::get_positive(prm, "width", "geometry/notch/width");
+            n.root_radius = prm.get_double("root radius");
             notches.push_back(n);
           }
       }
@@ -202,8 +311,9 @@ namespace hybeam
           for (const auto &w : dealii::Utilities::split_string_list(item, ' '))
             if (!w.empty())
               words.push_back(w);
-          HYBEAM_CHECK_INPUT(words.size() == 5, where,
-                             ": expected 5 words 'shape face position depth width', found ",
+          HYBEAM_CHECK_INPUT(words.size() == 5 || words.size() == 6, where,
+                             ": expected 5 or 6 words 'shape face position depth width "
+                             "[root radius]', found ",
                              words.size(), ".");
           Notch n;
           n.shape    = shape_from_string(words[0], where);
@@ -211,8 +321,12 @@ namespace hybeam
           n.position = to_number(words[2], where);
           n.depth    = to_number(words[3], where);
           n.width    = to_number(words[4], where);
+          n.root_radius =
+            words.size() == 6 ? to_number(words[5], where) : Notch::default_root_radius;
           HYBEAM_CHECK_INPUT(n.depth > 0 && n.width > 0, where,
                              ": depth and width must be > 0 (found ", n.depth, ", ", n.width, ").");
+          HYBEAM_CHECK_INPUT(n.root_radius >= 0, where, ": root radius must be >= 0 (found ",
+                             n.root_radius, ").");
           notches.push_back(n);
         }
 
@@ -282,9 +396,21 @@ namespace hybeam
     const double a    = std::abs(s - n.position);
     if (a >= half)
       return -1.;
-    if (n.shape == Notch::Shape::rectangular)
-      return n.depth;
-    return n.depth * (1. - a / half);
+    const double r = n.radius();
+    if (n.shape != Notch::Shape::v)
+      {
+        // Flat root at the depth, its corners rounded (centres at
+        // |s| = w/2 - r, depth - r).
+        const double corner = a - (half - r);
+        return corner <= 0. ? n.depth :
+                              n.depth - r + std::sqrt(std::max(0., r * r - corner * corner));
+      }
+    if (r == 0.)
+      return n.depth * (1. - a / half);
+    const RoundedV v = rounded_v(n, r);
+    if (a <= v.tangent_s)
+      return v.centre + std::sqrt(std::max(0., r * r - a * a));
+    return v.tip * (1. - a / half);
   }
 
   std::array<double, 2>
@@ -335,43 +461,31 @@ namespace hybeam
         // Both ends in the notch's frame, s measured from its centre.
         auto a = notch_frame(n, x0, y0), b = notch_frame(n, x1, y1);
         a[0] -= n.position, b[0] -= n.position;
-        // The closed notch as half-planes ns * s + nd * d <= c (Liang-Barsky
-        // clipping of the segment's parameter t to [t0, t1]).
-        const double                         half = 0.5 * n.width;
-        std::array<std::array<double, 3>, 4> planes{};
-        planes[0]             = {{0., -1., 0.}}; // d >= 0
-        unsigned int n_planes = 1;
-        if (n.shape == Notch::Shape::rectangular)
+        // Quick rejection: the segment's box misses the notch's box.
+        const double half = 0.5 * n.width;
+        if (std::min(a[0], b[0]) > half + eps || std::max(a[0], b[0]) < -half - eps ||
+            std::min(a[1], b[1]) > n.depth + eps || std::max(a[1], b[1]) < -eps)
+          continue;
+        // notch_excess is convex along the segment: golden-section search
+        // for its minimum over the segment without its end points; the
+        // segment touches the notch where that minimum is within eps of 0.
+        const auto excess = [&](const double t) {
+          return notch_excess(n, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+        };
+        const double g  = 0.5 * (std::sqrt(5.) - 1.);
+        double       lo = t_end, hi = 1. - t_end;
+        double       t1 = hi - g * (hi - lo), t2 = lo + g * (hi - lo);
+        double       f1 = excess(t1), f2 = excess(t2);
+        for (unsigned int it = 0; it < 100 && hi - lo > 1e-15; ++it)
           {
-            planes[n_planes++] = {{1., 0., half}};
-            planes[n_planes++] = {{-1., 0., half}};
-            planes[n_planes++] = {{0., 1., n.depth}};
-          }
-        else
-          {
-            // d <= depth (1 - |s| / half): the two flanks.
-            planes[n_planes++] = {{n.depth / half, 1., n.depth}};
-            planes[n_planes++] = {{-n.depth / half, 1., n.depth}};
-          }
-        double t0 = 0., t1 = 1.;
-        for (unsigned int q = 0; q < n_planes; ++q)
-          {
-            const auto  &pl    = planes[q];
-            const double scale = std::hypot(pl[0], pl[1]);
-            const double p0    = (pl[0] * a[0] + pl[1] * a[1] - pl[2]) / scale;
-            const double dp    = (pl[0] * (b[0] - a[0]) + pl[1] * (b[1] - a[1])) / scale;
-            // p0 + t dp <= eps
-            if (std::abs(dp) < 1e-300)
-              {
-                if (p0 > eps)
-                  t1 = -1.;
-              }
-            else if (dp > 0.)
-              t1 = std::min(t1, (eps - p0) / dp);
+            if (std::min(f1, f2) <= eps)
+              break;
+            if (f1 <= f2)
+              hi = t2, t2 = t1, f2 = f1, t1 = hi - g * (hi - lo), f1 = excess(t1);
             else
-              t0 = std::max(t0, (eps - p0) / dp);
+              lo = t1, t1 = t2, f1 = f2, t2 = lo + g * (hi - lo), f2 = excess(t2);
           }
-        if (t0 <= t1 && t1 > t_end && t0 < 1. - t_end)
+        if (std::min({f1, f2, excess(lo), excess(hi)}) <= eps)
           return true;
       }
     return false;
@@ -427,7 +541,7 @@ namespace hybeam
     for (const auto &n : notches)
       if (n.face == Notch::Face::bottom || n.face == Notch::Face::top)
         {
-          if (n.shape == Notch::Shape::rectangular)
+          if (n.shape != Notch::Shape::v)
             y.push_back(n.face == Notch::Face::bottom ? n.depth : h - n.depth);
         }
       else
@@ -493,6 +607,20 @@ namespace hybeam
                            kind == Kind::beam ? "free span" : "edge",
                            "; allowed: ", lo + 0.5 * n.width,
                            " <= position <= ", hi - 0.5 * n.width, " m.");
+        if (n.shape != Notch::Shape::rectangular)
+          {
+            const double r_max = n.max_root_radius();
+            const bool   fits =
+              n.root_radius >= 0. &&
+              (n.shape == Notch::Shape::u ? n.root_radius <= r_max : n.root_radius < r_max);
+            HYBEAM_CHECK_INPUT(fits, name, "/root radius = ", n.root_radius, " m does not fit a ",
+                               Notch::to_string(n.shape), " notch ", n.width, " m wide and ",
+                               n.depth, " m deep; allowed: 0 <= root radius ",
+                               n.shape == Notch::Shape::u ? "<= " : "< ", r_max,
+                               n.shape == Notch::Shape::u ?
+                                 " m (half the width, at most the depth)." :
+                                 " m (the root circle must touch both flanks below the face).");
+          }
       }
     if (velocity_patch.enabled)
       {

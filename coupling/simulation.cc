@@ -724,7 +724,8 @@ namespace hybeam
                              {"face", Notch::to_string(n.face)},
                              {"position", json_number(n.position)},
                              {"depth", json_number(n.depth)},
-                             {"width", json_number(n.width)}});
+                             {"width", json_number(n.width)},
+                             {"root_radius", json_number(n.radius())}});
     const auto &fp      = model.fe_params;
     const auto  element = [&]() {
       std::string e = "Q" + std::to_string(fp.degree);

@@ -122,9 +122,54 @@ namespace hybeam
       Geometry only_rect = g;
       only_rect.notches.clear();
       for (const auto &n : g.notches)
-        if (n.shape == Notch::Shape::rectangular)
-          only_rect.notches.push_back(n);
+        if (n.shape != Notch::Shape::v)
+          {
+            only_rect.notches.push_back(n);
+            only_rect.notches.back().shape = Notch::Shape::rectangular;
+          }
       return only_rect.in_notch(x, y);
+    }
+
+    // The cells of a U notch's box are removed; the vertices left on its
+    // walls and root within the root radius of a root corner move radially
+    // onto the corner's circle (centre at |s| = w/2 - r, depth - r), so the
+    // mesh follows the rounded root where it has vertices there.
+    dealii::Point<2>
+    u_notch_map(const Geometry &g, const dealii::Point<2> &p)
+    {
+      double       x = p[0], y = p[1];
+      const double h   = g.height();
+      const double tol = 1e-9 * std::max(h, g.x_max() - g.x_min());
+      for (const auto &n : g.notches)
+        {
+          const double r = n.radius();
+          if (n.shape != Notch::Shape::u || r <= 0.)
+            continue;
+          const auto [s, d]  = g.notch_frame(n, x, y);
+          const double side  = s < n.position ? -1. : 1.;
+          const double sigma = std::abs(s - n.position);
+          const double a = 0.5 * n.width - r, b = n.depth - r;
+          if (sigma <= a || d <= b || sigma > 0.5 * n.width + tol || d > n.depth + tol)
+            continue;
+          const double len = std::hypot(sigma - a, d - b);
+          const double s2  = n.position + side * (a + r * (sigma - a) / len);
+          const double d2  = b + r * (d - b) / len;
+          switch (n.face)
+            {
+              case Notch::Face::bottom:
+                x = s2, y = d2;
+                break;
+              case Notch::Face::top:
+                x = s2, y = h - d2;
+                break;
+              case Notch::Face::left:
+                x = g.x_min() + d2, y = s2 + 0.5 * h;
+                break;
+              default:
+                x = g.x_max() - d2, y = s2 + 0.5 * h;
+            }
+        }
+      return dealii::Point<2>(x, y);
     }
 
     // Move the vertices in the band of a V notch so that the face follows
@@ -184,7 +229,7 @@ namespace hybeam
     dealii::Point<dim>
     map_point(const Geometry &g, const dealii::Point<dim> &p)
     {
-      const auto         q = v_notch_map(g, dealii::Point<2>(p[0], p[1]));
+      const auto         q = u_notch_map(g, v_notch_map(g, dealii::Point<2>(p[0], p[1])));
       dealii::Point<dim> r = p;
       r[0]                 = q[0];
       r[1]                 = q[1];

@@ -1,7 +1,7 @@
 """scripts/render.py makes a picture usable as it is (docs/paraview.md, "A
 standard picture without the GUI"), checked on the pixels of the PNGs it
 writes for a short hybrid run of cases/notched_beam that has broken springs
-(the first spring breaks at about 0.21 ms; the run ends at 0.3 ms):
+(the first springs break at about 0.25 ms; the run ends at 0.3 ms):
 
 - the body fills the width: the fitted window is the body's x extent (from
   the run's own files) and the FE nodes, mapped to pixels with the camera

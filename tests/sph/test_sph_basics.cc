@@ -142,6 +142,7 @@ namespace
               set depth    = 0.0015
               set width    = )" +
                         (shape == "v" ? "0.001" : "0.001") + R"(
+              set root radius = 0
             end
           end
           subsection sph

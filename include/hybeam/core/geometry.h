@@ -17,14 +17,19 @@ namespace hybeam
    * `width` is measured along x at the face. For face = left or right (plate
    * edge notches), `position` is the y coordinate of the centre line
    * measured from mid-height, depth goes along x.
-   * A rectangular notch removes the box; a V notch removes the triangle with
-   * its base (the width) on the face and its tip at the given depth.
+   * A rectangular notch removes the box (sharp corners); a U notch the same
+   * box with its two root corners rounded to `root_radius` (a semicircular
+   * root when the radius is half the width); a V notch the triangle with its
+   * base (the width) on the face, its flanks tangent to a root circle of
+   * `root_radius` whose deepest point is at the given depth (radius 0: a
+   * sharp tip, a stress singularity; docs/geometry.md).
    */
   struct Notch
   {
     enum class Shape
     {
       rectangular,
+      u,
       v
     };
     enum class Face
@@ -39,6 +44,21 @@ namespace hybeam
     double position = 0.;    ///< [m]
     double depth    = 0.002; ///< [m]
     double width    = 0.001; ///< [m]
+    /// Root radius: the V tip, the U root corners; not used by a
+    /// rectangular notch [m].
+    double root_radius = 0.;
+
+    /// The default of geometry/notch/root radius [m]: 0.25 mm, the root
+    /// radius of the Charpy V notch (ISO 148-1).
+    static constexpr double default_root_radius = 0.25e-3;
+    /// The radius the shape uses: root_radius, or 0 for a rectangular notch.
+    double
+    radius() const;
+    /// The largest root radius this notch allows (its shape, width, depth):
+    /// a V notch needs radius < width/2 and the root circle's tangent points
+    /// below the face; a U notch radius <= min(width/2, depth).
+    double
+    max_root_radius() const;
 
     static std::string
     to_string(Shape s);
@@ -135,8 +155,9 @@ namespace hybeam
     /// the notch, and their spring would bridge it.
     bool
     segment_touches_notch(double x0, double y0, double x1, double y1) const;
-    /// The depth below the face of the V flank (or rectangular wall) of a
-    /// notch at coordinate s along the face; negative outside the notch.
+    /// The depth of the notch surface below the face at coordinate s along
+    /// the face (the notch profile: V flanks and root circle, U or
+    /// rectangular bottom); negative outside the notch.
     static double
     notch_depth_at(const Notch &n, double s);
     /// (x, y) in the frame of notch @p n: s along its face (the coordinate
