@@ -184,9 +184,10 @@ namespace hybeam
   {
     prm.enter_subsection("geometry");
     {
-      prm::declare_selection(prm, "kind", "beam", {"beam", "plate"},
-                             "Body: a beam with clamped ends, or a plain rectangular "
-                             "plate (verification cases).");
+      prm::declare_selection(prm, "kind", "beam", {"beam", "plate", "rod"},
+                             "Body: a beam with clamped ends, a plain rectangular "
+                             "plate (verification cases), or a rod (a cylinder along y, "
+                             "3D only: the Taylor impact test, docs/geometry.md).");
       prm::declare_positive(prm, "span", 0.16, "m",
                             "Beam: free span 2L between the supports. x = 0 is midspan.");
       prm::declare_positive(prm, "thickness", 0.008, "m",
@@ -207,6 +208,10 @@ namespace hybeam
                             "Clamp model jaws: thickness of each jaw block.");
       prm::declare_positive(prm, "plate length", 0.1, "m", "Plate: x extent.");
       prm::declare_positive(prm, "plate height", 0.02, "m", "Plate: y extent.");
+      prm::declare_positive(prm, "rod length", 0.0324, "m",
+                            "Rod: length along y; y = rod length is the impact face.");
+      prm::declare_positive(prm, "rod radius", 0.0032, "m",
+                            "Rod: radius; the axis is at x = 0, z = radius.");
 
       prm.enter_subsection("notch");
       {
@@ -270,18 +275,23 @@ namespace hybeam
   {
     prm.enter_subsection("geometry");
     {
-      kind          = prm.get("kind") == "beam" ? Kind::beam : Kind::plate;
-      span          = prm::get_positive(prm, "span", "geometry/span");
-      thickness     = prm::get_positive(prm, "thickness", "geometry/thickness");
-      breadth       = prm::get_positive(prm, "breadth", "geometry/breadth");
-      clamped_ends  = prm.get_integer("clamped ends");
-      clamp_length  = prm::get_positive(prm, "clamp length", "geometry/clamp length");
+      const std::string k = prm.get("kind");
+      kind                = k == "beam" ? Kind::beam : (k == "plate" ? Kind::plate : Kind::rod);
+      span                = prm::get_positive(prm, "span", "geometry/span");
+      thickness           = prm::get_positive(prm, "thickness", "geometry/thickness");
+      breadth             = prm::get_positive(prm, "breadth", "geometry/breadth");
+      clamped_ends        = prm.get_integer("clamped ends");
+      clamp_length        = prm::get_positive(prm, "clamp length", "geometry/clamp length");
       clamp_model   = prm.get("clamp model") == "rigid" ? ClampModel::rigid : ClampModel::jaws;
       jaw_thickness = prm::get_positive(prm, "jaw thickness", "geometry/jaw thickness");
       plate_length  = prm::get_positive(prm, "plate length", "geometry/plate length");
       plate_height  = prm::get_positive(prm, "plate height", "geometry/plate height");
-      if (kind == Kind::plate)
+      rod_length    = prm::get_positive(prm, "rod length", "geometry/rod length");
+      rod_radius    = prm::get_positive(prm, "rod radius", "geometry/rod radius");
+      if (kind != Kind::beam)
         clamped_ends = 0;
+      if (kind == Kind::rod)
+        breadth = 2. * rod_radius;
 
       notches.clear();
       prm.enter_subsection("notch");
@@ -352,7 +362,16 @@ namespace hybeam
   double
   Geometry::height() const
   {
-    return kind == Kind::beam ? thickness : plate_height;
+    switch (kind)
+      {
+        case Kind::beam:
+          return thickness;
+        case Kind::plate:
+          return plate_height;
+        case Kind::rod:
+        default:
+          return rod_length;
+      }
   }
 
   bool
@@ -372,6 +391,8 @@ namespace hybeam
   {
     if (kind == Kind::plate)
       return -0.5 * plate_length;
+    if (kind == Kind::rod)
+      return -rod_radius;
     return -0.5 * span - (left_clamped() ? clamp_length : 0.);
   }
 
@@ -380,6 +401,8 @@ namespace hybeam
   {
     if (kind == Kind::plate)
       return 0.5 * plate_length;
+    if (kind == Kind::rod)
+      return rod_radius;
     return 0.5 * span + (right_clamped() ? clamp_length : 0.);
   }
 
@@ -501,6 +524,16 @@ namespace hybeam
     return !in_notch(x, y);
   }
 
+  bool
+  Geometry::inside(const double x, const double y, const double z) const
+  {
+    const double eps = 1e-12 * std::max(height(), x_max() - x_min());
+    if (kind != Kind::rod)
+      return inside(x, y) && z >= -eps && z <= breadth + eps;
+    const double r = std::hypot(x, z - rod_radius);
+    return r <= rod_radius + eps && y >= -eps && y <= rod_length + eps;
+  }
+
   std::vector<double>
   Geometry::x_breakpoints() const
   {
@@ -566,6 +599,8 @@ namespace hybeam
   dealii::Point<3>
   Geometry::midspan_point() const
   {
+    if (kind == Kind::rod)
+      return dealii::Point<3>(0., 0.5 * rod_length, rod_radius);
     // The mid-plane at midspan, or a face if a notch removes the mid-plane there.
     for (const double y : {0.5 * height(), height(), 0.})
       if (inside(0., y))
@@ -584,6 +619,10 @@ namespace hybeam
                            " m is longer than geometry/span = ", span,
                            " m; allowed: 0 < clamp length <= span.");
       }
+    HYBEAM_CHECK_INPUT(kind != Kind::rod || notches.empty(),
+                       "geometry/kind = rod takes no notches (geometry/notch/shape = ",
+                       notches.empty() ? "none" : Notch::to_string(notches[0].shape),
+                       "); allowed: shape = none and no additional notches.");
     for (unsigned int i = 0; i < notches.size(); ++i)
       {
         const Notch      &n      = notches[i];

@@ -223,6 +223,16 @@ namespace hybeam
     {
       c.settings.parse_parameters(prm);
       c.geometry.parse_parameters(prm);
+      if (c.geometry.kind == Geometry::Kind::rod)
+        {
+          HYBEAM_CHECK_INPUT(c.settings.dimension == 3,
+                             "geometry/kind = rod needs dimension = 3 "
+                             "(found dimension = ",
+                             c.settings.dimension, "); an axisymmetric 2D mode is not available.");
+          HYBEAM_CHECK_INPUT(c.settings.mode != Mode::hybrid,
+                             "geometry/kind = rod runs with mode = fem or mode = sph "
+                             "(found mode = hybrid).");
+        }
       c.material.parse_parameters(prm);
       c.striker.parse_parameters(prm, c.geometry.height());
       c.fe.parse_parameters(prm);

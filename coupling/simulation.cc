@@ -9,6 +9,7 @@
 #include <hybeam/coupling/failure.h>
 #include <hybeam/coupling/impact.h>
 #include <hybeam/coupling/model.h>
+#include <hybeam/coupling/rod.h>
 #include <hybeam/coupling/simulation.h>
 #include <hybeam/coupling/sph_views.h>
 #include <hybeam/coupling/views.h>
@@ -896,7 +897,9 @@ namespace hybeam
     j["fe_cells"]      = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
     j["eroded_region"] = region_json(eroded);
     add_failure_summary(j, failure);
-    j["impact"]           = impact_summary_json(impact, impact_state(impact));
+    j["impact"] = impact_summary_json(impact, impact_state(impact));
+    if (model.geometry.kind == Geometry::Kind::rod)
+      j["rod"] = rod_json(measure_rod(model));
     j["energy_partition"] = energy_partition_json(r, zones, zw);
     j["energy"] = energy_json(r, hourglass, model.coupling ? model.coupling->interface_work() : 0.);
     // The work of the numerical terms, each apart, and their sum against

@@ -3,6 +3,7 @@
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/fe/fe_tools.h>
 #include <deal.II/fe/fe_values.h>
+#include <deal.II/fe/mapping_q.h>
 #include <deal.II/fe/mapping_q1.h>
 #include <deal.II/grid/grid_tools.h>
 
@@ -133,16 +134,33 @@ namespace hybeam
     setup_boundary_dofs();
   }
 
+  namespace
+  {
+    // The mapping of the reference geometry: straight-sided cells, or for
+    // a rod, whose hull carries a cylindrical manifold (fem/mesh.cc), cells
+    // of the element's degree that follow it (isoparametric), so the nodes
+    // and the volume are those of the round rod.
+    template <int dim>
+    std::unique_ptr<Mapping<dim>>
+    reference_mapping(const Geometry &g, const unsigned int degree)
+    {
+      if (g.kind == Geometry::Kind::rod && degree > 1)
+        return std::make_unique<MappingQ<dim>>(degree);
+      return std::make_unique<MappingQ1<dim>>();
+    }
+  } // namespace
+
   template <int dim>
   void
   FESolver<dim>::setup_cell_data()
   {
     const unsigned int p = params.degree;
     const QGauss<dim>  quadrature(params.reduced_quadrature ? p : p + 1);
-    n_q = quadrature.size();
-    FEValues<dim>         fev(*fe, quadrature, update_gradients | update_JxW_values);
+    n_q                           = quadrature.size();
+    const auto            mapping = reference_mapping<dim>(geometry, p);
+    FEValues<dim>         fev(*mapping, *fe, quadrature, update_gradients | update_JxW_values);
     const Quadrature<dim> support(fe->base_element(0).get_unit_support_points());
-    FEValues<dim>         fev_nodes(*fe, support, update_quadrature_points);
+    FEValues<dim>         fev_nodes(*mapping, *fe, support, update_quadrature_points);
 
     const unsigned int n_nodes = dofs_per_cell / dim;
     const auto        &part    = *u.get_partitioner();
@@ -312,8 +330,9 @@ namespace hybeam
   {
     // Nodal (Gauss-Lobatto) quadrature: the consistent mass matrix is
     // diagonal on these points, M_ii = rho w_i J.
-    const QGaussLobatto<dim>             nodal(params.degree + 1);
-    FEValues<dim>                        fev(*fe, nodal, update_values | update_JxW_values);
+    const QGaussLobatto<dim> nodal(params.degree + 1);
+    const auto               mapping = reference_mapping<dim>(geometry, params.degree);
+    FEValues<dim>            fev(*mapping, *fe, nodal, update_values | update_JxW_values);
     std::vector<types::global_dof_index> dofs(dofs_per_cell);
     mass           = 0.;
     const double t = thickness_factor();

@@ -1,6 +1,7 @@
 #include <deal.II/base/table.h>
 #include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria.h>
 
 #include <hybeam/core/exceptions.h>
@@ -294,6 +295,66 @@ namespace hybeam
             cell->face(f)->set_boundary_id(id);
           }
     }
+    // A rod: deal.II's cylinder (axis x, a square core and four curved
+    // cells in the section), subdivided along the axis so the cells are
+    // about as long as wide, refined k times with the hull on its
+    // cylindrical manifold and the interior by transfinite interpolation,
+    // so that 2^(k+1) cells span the radius, k the smallest with
+    // 2^(k+1) >= fem/elements through thickness. Then flattened into a
+    // coarse mesh and turned so the axis is y (a cyclic permutation of the
+    // axes, orientation kept): y from 0 to the rod length, the axis at
+    // x = 0, z = R. Every face is free surface.
+    void
+    build_rod_mesh(dealii::Triangulation<3> &tria, const Geometry &g, const MeshParameters &mp)
+    {
+      const double R = g.rod_radius, L = g.rod_length;
+      unsigned int k = 0;
+      while ((2u << k) < mp.elements_through_thickness && k < 8)
+        ++k;
+      const auto n_axial = static_cast<unsigned int>(std::max(1L, std::lround(2. * L / R)));
+      HYBEAM_CHECK_INPUT(5. * n_axial * std::pow(8., k) <= 4e6,
+                         "the FE mesh of the rod would have ", 5. * n_axial * std::pow(8., k),
+                         " cells; at most 4e6 are allowed. Check geometry/rod length, rod "
+                         "radius and fem/elements through thickness.");
+      dealii::Triangulation<3> cylinder;
+      dealii::GridGenerator::subdivided_cylinder(cylinder, n_axial, R, 0.5 * L);
+      cylinder.set_all_manifold_ids(1);
+      cylinder.set_all_manifold_ids_on_boundary(0, 0);
+      dealii::TransfiniteInterpolationManifold<3> interior;
+      interior.initialize(cylinder);
+      cylinder.set_manifold(1, interior);
+      cylinder.refine_global(k);
+      dealii::Triangulation<3> flat;
+      dealii::GridGenerator::flatten_triangulation(cylinder, flat);
+      dealii::GridTools::transform(
+        [&](const dealii::Point<3> &p) { return dealii::Point<3>(p[2], p[0] + 0.5 * L, p[1] + R); },
+        flat);
+      const auto description = dealii::GridTools::get_coarse_mesh_description(flat);
+      tria.create_triangulation(std::get<0>(description), std::get<1>(description),
+                                std::get<2>(description));
+      // The hull (faces with every vertex on the radius) on a cylindrical
+      // manifold, for the curved cells of a higher-degree mapping.
+      const dealii::Point<3> on_axis(0., 0., R);
+      for (const auto &cell : tria.active_cell_iterators())
+        {
+          cell->set_material_id(material_id::beam);
+          for (const auto f : cell->face_indices())
+            if (cell->face(f)->at_boundary())
+              {
+                cell->face(f)->set_boundary_id(boundary_id::free_surface);
+                bool hull = true;
+                for (const auto v : cell->face(f)->vertex_indices())
+                  {
+                    const auto &p = cell->face(f)->vertex(v);
+                    hull          = hull && std::abs(std::hypot(p[0], p[2] - R) - R) < 1e-9 * R;
+                  }
+                if (hull)
+                  cell->face(f)->set_all_manifold_ids(0);
+              }
+        }
+      tria.set_manifold(0, dealii::CylindricalManifold<3>(dealii::Tensor<1, 3>({0., 1., 0.}),
+                                                          on_axis));
+    }
   } // namespace
 
   template <int dim>
@@ -305,6 +366,12 @@ namespace hybeam
              const double                impact_half_width,
              const std::vector<Box2D>   &holes)
   {
+    if (g.kind == Geometry::Kind::rod)
+      {
+        if constexpr (dim == 3)
+          return build_rod_mesh(tria, g, mp);
+        throw InputError("geometry/kind = rod needs dimension = 3.");
+      }
     const double h = g.height();
     const double fine =
       mp.fine_element_size > 0 ? mp.fine_element_size : h / mp.elements_through_thickness;

@@ -394,7 +394,9 @@ namespace hybeam
                 if (!geometry.in_clamp_region(p[0]))
                   continue;
               }
-            else if (!geometry.inside(p[0], p[1]) || !in_regions(p))
+            else if (!(dim == 3 ? geometry.inside(p[0], p[1], p[dim - 1]) :
+                                  geometry.inside(p[0], p[1])) ||
+                     !in_regions(p))
               continue;
             grid[grid_index(i, j, k)] = long(X.size());
             X.push_back(p);

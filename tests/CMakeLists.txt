@@ -105,7 +105,9 @@ endforeach()
 # sph.test_sph_waves (bar wave and oscillating plate, both neighbour modes)
 # alone takes about 16 minutes there. The 3D FE path stays under the
 # sanitizers in fem.three_d_bar; fem.three_d_cantilever (2.5 periods, about 6
-# minutes there) is left out. robustness.kill9_restart (20 kills and
+# minutes there) is left out, and so is fem.taylor_bar (3D Q2 plasticity,
+# 18 000 steps; the rod mesh and its curved cells stay under the sanitizers
+# in cases.parse.taylor_bar.taylor_bar). robustness.kill9_restart (20 kills and
 # restarts, 2.5 minutes there) checks what the write path leaves on disk; the
 # sanitizers see that path in io.safe_writes, io.restart_case, io.restart and
 # robustness.kill9. `ctest -LE slow` in the sanitized build runs
@@ -113,7 +115,7 @@ endforeach()
 set(_not_sanitize_label
   sph.test_sph_waves
   fem.cantilever fem.clamped_beam fem.jaw_clamp fem.notched_beam_failure fem.threads
-  fem.one_point_q1 fem.clamped_beam_perfectly_plastic fem.three_d_cantilever
+  fem.one_point_q1 fem.clamped_beam_perfectly_plastic fem.three_d_cantilever fem.taylor_bar
   coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes
   studies.finished_impacts studies.compare_can_fail studies.tables_and_progress

@@ -62,6 +62,8 @@ bad 2 "striker/position = 0.5" 's/set mode = fem/set mode = fem\nsubsection stri
 bad 2 "geometry/notch/root radius = 0.0006 m does not fit a v notch 0.001 m wide and 0.002 m deep; allowed: 0 <= root radius < 0.0005 m" 's/set shape = rectangular/set shape = v\n    set root radius = 0.0006/'
 bad 2 "geometry/notch/root radius = 0.0006 m does not fit a u notch 0.001 m wide and 0.002 m deep; allowed: 0 <= root radius <= 0.0005 m" 's/set shape = rectangular/set shape = u\n    set root radius = 0.0006/'
 bad 2 "root radius must be >= 0 (found -0.0001)" 's/set thickness = 0.008/set thickness = 0.008\n  set additional notches = u bottom 0.04 0.001 0.001 -0.0001/'
+bad 2 "geometry/kind = rod takes no notches (geometry/notch/shape = rectangular); allowed: shape = none" 's/set thickness = 0.008/set thickness = 0.008\n  set kind = rod/'
+bad 2 "geometry/kind = rod needs dimension = 3 (found dimension = 2)" 's/set shape = rectangular/set shape = none/; s/set thickness = 0.008/set thickness = 0.008\n  set kind = rod/'
 bad 2 "expected 5 or 6 words" 's/set thickness = 0.008/set thickness = 0.008\n  set additional notches = v bottom 0.04/'
 bad 2 "shape = 'round'" 's/set thickness = 0.008/set thickness = 0.008\n  set additional notches = round bottom 0.04 0.001 0.001/'
 bad 2 "only allowed for a plate" 's/set thickness = 0.008/set thickness = 0.008\n  set additional notches = v left 0.0 0.001 0.001/'

@@ -77,6 +77,10 @@ namespace hybeam
    *    breadth, 0 <= z <= breadth; in 2D the breadth is the out-of-plane
    *    thickness of the plane-stress (or plane-strain) slice.
    *  - plate: -length/2 <= x <= length/2, 0 <= y <= height.
+   *  - rod (3D only; the Taylor impact test): a cylinder of `rod radius` R
+   *    along y, 0 <= y <= rod length, its axis at x = 0, z = R (so the
+   *    breadth is 2R and the body lies in -R <= x <= R, 0 <= z <= 2R); the
+   *    top face y = rod length is the impact face.
    * With one clamped end, the left end is clamped (a cantilever).
    */
   class Geometry
@@ -85,7 +89,8 @@ namespace hybeam
     enum class Kind
     {
       beam,
-      plate
+      plate,
+      rod
     };
     enum class ClampModel
     {
@@ -120,10 +125,12 @@ namespace hybeam
     double             jaw_thickness = 0.004;
     double             plate_length  = 0.1;
     double             plate_height  = 0.02;
+    double             rod_length    = 0.0324;
+    double             rod_radius    = 0.0032;
     std::vector<Notch> notches;
     VelocityPatch      velocity_patch;
 
-    /// Height (y extent) of the body: thickness or plate height.
+    /// Height (y extent) of the body: thickness, plate height or rod length.
     double
     height() const;
     /// Smallest and largest x of the body (clamp regions included).
@@ -144,6 +151,10 @@ namespace hybeam
     /// and outside every notch). Points on the outline count as inside.
     bool
     inside(double x, double y) const;
+    /// The same in 3D: for a rod the cylinder, otherwise inside(x, y) with
+    /// 0 <= z <= breadth.
+    bool
+    inside(double x, double y, double z) const;
     /// Whether (x, y) is inside one of the notches.
     bool
     in_notch(double x, double y) const;
