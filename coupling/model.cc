@@ -40,73 +40,94 @@ namespace hybeam
   Model<dim>::setup(Log *log)
   {
     std::ostringstream info;
-    const Mode         mode    = settings.mode;
-    const bool         want_fe = mode != Mode::sph, want_sph = mode != Mode::fem;
-    const double       H = geometry.height();
-    Striker           *s = striker.enabled ? &striker : nullptr;
+    const Mode         mode     = settings.mode;
+    const bool         want_sph = mode != Mode::fem;
     if (want_sph)
       HYBEAM_CHECK_INPUT(Utilities::MPI::n_mpi_processes(comm) == 1, "mode = ", to_string(mode),
                          " runs on one MPI rank in this version (started on ",
                          Utilities::MPI::n_mpi_processes(comm),
                          "); mode = fem runs on several. The SPH side uses the cores "
                          "of one rank through threads (sph/threads).");
+    const std::vector<Box2D> holes =
+      mode == Mode::hybrid ? setup_hybrid_layout(info) : std::vector<Box2D>();
+    create_bodies(holes, info);
+    initial_forces_and_limits(info);
+    log_bodies(info);
+    log_time_steps(info);
+    setup_text = info.str();
+    if (log)
+      *log << setup_text << std::endl;
+    input0 = (striker.enabled ? striker.initial_kinetic_energy() : 0.) + fe_energies().kinetic +
+             sph_energies().kinetic;
+  }
 
+  template <int dim>
+  std::vector<Box2D>
+  Model<dim>::setup_hybrid_layout(std::ostream &info)
+  {
+    const double       H = geometry.height();
     std::vector<Box2D> holes;
-    if (mode == Mode::hybrid)
+    overlap = hybrid_params.overlap_factor * sph_params.h_over_dx * sph_params.dx;
+    windows = hybrid_windows(hybrid_params, geometry, striker, sph_params.dx, overlap);
+    // The FE ends on the first column of slaves (half a lattice spacing
+    // outside the window): the free-slave springs then carry the
+    // material between the FE face and the free particles, and the
+    // force on those slaves acts on the FE face itself. With the face
+    // at the window edge the FE stress between the slaves and the face
+    // is unloaded, the slaves take that low stress, and the first free
+    // column localises strain (docs/theory_coupling.md).
+    const double ext = geometry.x_max() - geometry.x_min();
+    lattice_dx       = ext / std::max(1L, std::lround(ext / sph_params.dx));
+    if (hybrid_params.one_point_far_field && dim == 2)
       {
-        overlap = hybrid_params.overlap_factor * sph_params.h_over_dx * sph_params.dx;
-        windows = hybrid_windows(hybrid_params, geometry, striker, sph_params.dx, overlap);
-        // The FE ends on the first column of slaves (half a lattice spacing
-        // outside the window): the free-slave springs then carry the
-        // material between the FE face and the free particles, and the
-        // force on those slaves acts on the FE face itself. With the face
-        // at the window edge the FE stress between the slaves and the face
-        // is unloaded, the slaves take that low stress, and the first free
-        // column localises strain (docs/theory_coupling.md).
-        const double ext = geometry.x_max() - geometry.x_min();
-        lattice_dx       = ext / std::max(1L, std::lround(ext / sph_params.dx));
-        if (hybrid_params.one_point_far_field && dim == 2)
-          {
-            // One-point Q1 segments on the nodes of the fem section's
-            // element (p elements for each element of degree p), at most
-            // 2 dx apart. On fewer nodes the one-point element samples the
-            // bending strain too far from the faces: a coarse flawless beam
-            // that tears at its supports with Q2 (or one-point Q1 on the
-            // same nodes) was punched instead (docs/user_guide.md).
-            auto              &mesh      = fe_params.mesh;
-            const unsigned int p         = fe_params.degree;
-            fe_params.degree             = 1;
-            fe_params.reduced_quadrature = true;
-            mesh.elements_through_thickness =
-              std::max<unsigned int>(p * mesh.elements_through_thickness,
-                                     std::ceil(H / (2. * sph_params.dx) - 1e-9));
-            if (mesh.fine_element_size > 0.)
-              mesh.fine_element_size = std::min(mesh.fine_element_size / p, 2. * sph_params.dx);
-            mesh.coarse_element_size = mesh.coarse_element_size / p;
-            info << "hybrid: far field of one-point Q1 elements, "
-                 << mesh.elements_through_thickness << " through the thickness "
-                 << "(hybrid/far field element)\n";
-          }
-        for (const auto &w : windows)
-          holes.push_back({w.x0 - 0.5 * lattice_dx, w.x1 + 0.5 * lattice_dx, -H, 2. * H});
-        // Elements about 1-2 particle spacings in the overlap (docs/theory_coupling.md
-        // §4): the node spacing (element size / degree) at most 2 dx.
-        const double fine = fe_params.mesh.fine_element_size > 0 ?
-                              fe_params.mesh.fine_element_size :
-                              H / fe_params.mesh.elements_through_thickness;
-        const double hy   = H / fe_params.mesh.elements_through_thickness;
-        const double node = std::max(fine, hy) / fe_params.degree;
-        HYBEAM_CHECK_INPUT(node <= 2. * sph_params.dx * (1. + 1e-9),
-                           "mode = hybrid: the FE node spacing in the overlap is ", node,
-                           " m (element size ", std::max(fine, hy), " m / degree ",
-                           fe_params.degree,
-                           "), more than 2 sph/particle spacing = ", 2. * sph_params.dx,
-                           " m; allowed: at most 2 dx (set fem/elements through thickness to "
-                           "at least ",
-                           std::ceil(H / (2. * sph_params.dx * fe_params.degree) - 1e-9),
-                           " and fem/fine element size to at most ",
-                           2. * sph_params.dx * fe_params.degree, " m).");
+        // One-point Q1 segments on the nodes of the fem section's
+        // element (p elements for each element of degree p), at most
+        // 2 dx apart. On fewer nodes the one-point element samples the
+        // bending strain too far from the faces: a coarse flawless beam
+        // that tears at its supports with Q2 (or one-point Q1 on the
+        // same nodes) was punched instead (docs/user_guide.md).
+        auto              &mesh      = fe_params.mesh;
+        const unsigned int p         = fe_params.degree;
+        fe_params.degree             = 1;
+        fe_params.reduced_quadrature = true;
+        mesh.elements_through_thickness =
+          std::max<unsigned int>(p * mesh.elements_through_thickness,
+                                 std::ceil(H / (2. * sph_params.dx) - 1e-9));
+        if (mesh.fine_element_size > 0.)
+          mesh.fine_element_size = std::min(mesh.fine_element_size / p, 2. * sph_params.dx);
+        mesh.coarse_element_size = mesh.coarse_element_size / p;
+        info << "hybrid: far field of one-point Q1 elements, " << mesh.elements_through_thickness
+             << " through the thickness "
+             << "(hybrid/far field element)\n";
       }
+    for (const auto &w : windows)
+      holes.push_back({w.x0 - 0.5 * lattice_dx, w.x1 + 0.5 * lattice_dx, -H, 2. * H});
+    // Elements about 1-2 particle spacings in the overlap (docs/theory_coupling.md
+    // §4): the node spacing (element size / degree) at most 2 dx.
+    const double fine = fe_params.mesh.fine_element_size > 0 ?
+                          fe_params.mesh.fine_element_size :
+                          H / fe_params.mesh.elements_through_thickness;
+    const double hy   = H / fe_params.mesh.elements_through_thickness;
+    const double node = std::max(fine, hy) / fe_params.degree;
+    HYBEAM_CHECK_INPUT(node <= 2. * sph_params.dx * (1. + 1e-9),
+                       "mode = hybrid: the FE node spacing in the overlap is ", node,
+                       " m (element size ", std::max(fine, hy), " m / degree ", fe_params.degree,
+                       "), more than 2 sph/particle spacing = ", 2. * sph_params.dx,
+                       " m; allowed: at most 2 dx (set fem/elements through thickness to "
+                       "at least ",
+                       std::ceil(H / (2. * sph_params.dx * fe_params.degree) - 1e-9),
+                       " and fem/fine element size to at most ",
+                       2. * sph_params.dx * fe_params.degree, " m).");
+    return holes;
+  }
+
+  template <int dim>
+  void
+  Model<dim>::create_bodies(const std::vector<Box2D> &holes, std::ostream &info)
+  {
+    const Mode   mode    = settings.mode;
+    const bool   want_fe = mode != Mode::sph, want_sph = mode != Mode::fem;
+    const double H = geometry.height();
     if (want_fe)
       {
         fe = std::make_unique<FESolver<dim>>(comm, fe_params, geometry, material, jaw_material);
@@ -142,7 +163,7 @@ namespace hybeam
       body_list.push_back(fe.get());
     if (sph)
       body_list.push_back(sph.get());
-    if (s)
+    if (striker.enabled)
       {
         striker_body = std::make_unique<StrikerBody>(striker, comm);
         body_list.push_back(striker_body.get());
@@ -157,7 +178,13 @@ namespace hybeam
         if (sph)
           sph->set_initial_velocity(field);
       }
+  }
 
+  template <int dim>
+  void
+  Model<dim>::initial_forces_and_limits(std::ostream &info)
+  {
+    Striker *s = striker.enabled ? &striker : nullptr;
     // Both FE estimates are rounded to 6 digits: the power iteration sums
     // in a partition-dependent order, and the time step must not depend on
     // the number of MPI ranks.
@@ -203,6 +230,14 @@ namespace hybeam
         else
           info << "no power iteration (fem/power iterations = 0)\n";
       }
+    if (striker_body)
+      striker_body->set_contact_time_step(dt_contact);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::log_bodies(std::ostream &info) const
+  {
     if (sph)
       info << "SPH: " << sph->n_particles() << " particles ("
            << (coupling ? coupling->n_slaves() : 0) << " slaves), " << sph->n_springs()
@@ -212,8 +247,12 @@ namespace hybeam
            << ", dx = " << sph_params.dx << " m, h = " << sph->smoothing_length() << " m, "
            << sph->n_threads() << " thread(s); mass " << sph->total_mass()
            << " kg; time step min h/(c+|v|) = " << sph->critical_time_step() << " s\n";
-    if (striker_body)
-      striker_body->set_contact_time_step(dt_contact);
+  }
+
+  template <int dim>
+  void
+  Model<dim>::log_time_steps(std::ostream &info)
+  {
     set_time_step_scales();
     // The step rules, each body's own, and the global step, their minimum.
     const double C = settings.time_step_safety_factor;
@@ -230,11 +269,6 @@ namespace hybeam
     if (const unsigned int n = substeps(dt0); n > 1)
       info << "; multi-time-stepping: the FE step is " << n << " SPH substeps "
            << "(hybrid/maximum substeps = " << hybrid_params.maximum_substeps << ")";
-    setup_text = info.str();
-    if (log)
-      *log << setup_text << std::endl;
-    input0 =
-      (s ? striker.initial_kinetic_energy() : 0.) + fe_energies().kinetic + sph_energies().kinetic;
   }
 
   template <int dim>

@@ -159,6 +159,22 @@ namespace hybeam
     double fe_calibration = 1.;
 
   private:
+    /// The stages of setup(): the SPH windows and the FE holes of a hybrid
+    /// model (the far-field element, the node-spacing rule); the bodies and
+    /// the coupling, with their initial velocity; the forces at t = 0 and
+    /// the FE stability limit measured there (power iteration, calibration
+    /// of the element estimate, the contact step); the log lines of the
+    /// bodies and of the step rules. Each appends its lines to @p info.
+    std::vector<Box2D>
+    setup_hybrid_layout(std::ostream &info);
+    void
+    create_bodies(const std::vector<Box2D> &holes, std::ostream &info);
+    void
+    initial_forces_and_limits(std::ostream &info);
+    void
+    log_bodies(std::ostream &info) const;
+    void
+    log_time_steps(std::ostream &info);
     /// Everything the coupling does between the bodies' force phases: after
     /// the FE forces the slaves follow the FE (position, velocity, stress of
     /// this step), after the SPH forces their forces go to the FE nodes.
