@@ -198,6 +198,16 @@ namespace hybeam
     check_faults(const StepReport &r, double dt);
     void
     write_summary(const std::string &status, const std::string &message);
+    /// The stages of one pass of the time loop in run(): a checkpoint when
+    /// SIGINT/SIGTERM arrived (then Interrupted is thrown) or the wall-clock
+    /// interval is over; the history row and output due at this time; the
+    /// progress bar and the progress line.
+    void
+    checkpoint_if_due();
+    void
+    write_due_outputs();
+    void
+    show_progress(double dt, const StepReport &report);
     /// The peak of the beam's kinetic energy (the impact rule's reference).
     void
     track_impact(const StepReport &r);
@@ -1153,6 +1163,105 @@ namespace hybeam
 
   template <int dim>
   void
+  Simulation<dim>::Impl::checkpoint_if_due()
+  {
+    // SIGINT/SIGTERM on any rank: checkpoint and stop. A checkpoint is
+    // also due every run/checkpoint interval of wall time (rank 0's clock
+    // decides for all).
+    const double since_checkpoint =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
+    const unsigned int local_flags[2] = {
+      interrupt_requested() ? 1u : 0u,
+      (is_root && since_checkpoint > settings.checkpoint_interval) ? 1u : 0u};
+    unsigned int flags[2];
+    Utilities::MPI::max(ArrayView<const unsigned int>(local_flags, 2), comm,
+                        ArrayView<unsigned int>(flags, 2));
+    if (flags[1] > 0)
+      {
+        PhaseTimer::Scope t(model.timer(), "checkpoint");
+        write_checkpoint();
+      }
+    if (flags[0] > 0)
+      {
+        write_checkpoint();
+        if (history)
+          history->flush();
+        write_summary("interrupted", "");
+        log << "interrupted at step " << step_number << ", t = " << time
+            << " s; checkpoint written. Continue with --restart " << folder.path() << std::endl;
+        throw Interrupted("interrupted at t = " + std::to_string(time) +
+                          " s; checkpoint written, continue with --restart " + folder.path());
+      }
+  }
+
+  template <int dim>
+  void
+  Simulation<dim>::Impl::write_due_outputs()
+  {
+    const double T   = settings.end_time;
+    const double eps = 1e-9 * T;
+    if (time >= next_history - eps || time >= T - eps)
+      {
+        PhaseTimer::Scope t(model.timer(), "history");
+        write_history_row();
+        while (next_history <= time + eps)
+          next_history += output.history_interval;
+      }
+    if (time >= next_output - eps || time >= T - eps)
+      {
+        PhaseTimer::Scope t(model.timer(), "output");
+        write_output();
+        while (next_output <= time + eps)
+          next_output += settings.output_interval;
+        keep_good_state(true);
+      }
+    else if (checks.good_state_interval > 0 && step_number % checks.good_state_interval == 0)
+      {
+        PhaseTimer::Scope t(model.timer(), "good state copies");
+        keep_good_state(false);
+      }
+  }
+
+  template <int dim>
+  void
+  Simulation<dim>::Impl::show_progress(const double dt, const StepReport &report)
+  {
+    const double T       = settings.end_time;
+    const double eps     = 1e-9 * T;
+    const auto   now     = std::chrono::steady_clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start_wall).count();
+
+    if (log.screen_is_terminal() && std::chrono::duration<double>(now - last_bar).count() > 0.25)
+      {
+        // one-line progress bar, redrawn in place
+        last_bar                = now;
+        const double       frac = time / T;
+        const int          w    = 30;
+        std::ostringstream bar;
+        bar << "\r[" << std::string(int(frac * w), '#') << std::string(w - int(frac * w), ' ')
+            << "] " << std::fixed << std::setprecision(1) << 100. * frac
+            << "%  t = " << std::scientific << std::setprecision(3) << time << " s  step "
+            << step_number << "  left ~" << std::fixed << std::setprecision(0)
+            << (frac > 0 ? elapsed * (1 - frac) / frac : 0.) << " s \033[K";
+        log.screen_only(bar.str());
+      }
+    if (std::chrono::duration<double>(now - last_progress).count() > settings.progress_interval ||
+        time >= T - eps)
+      {
+        if (log.screen_is_terminal())
+          log.screen_only("\r\033[K");
+        last_progress     = now;
+        const double frac = time / T;
+        log << "step " << step_number << "  t = " << std::setprecision(4) << time
+            << " s  dt = " << dt << " s (" << dt_limiter << ")  " << std::setprecision(3)
+            << 100. * frac << "%  wall " << elapsed << " s  left ~"
+            << (frac > 0 ? elapsed * (1 - frac) / frac : 0.) << " s  energy error "
+            << report.balance_error << std::setprecision(6) << std::endl;
+      }
+  }
+
+  template <int dim>
+  void
   Simulation<dim>::run()
   {
     Impl &s = *impl;
@@ -1196,35 +1305,7 @@ namespace hybeam
     const double eps = 1e-9 * T;
     while (s.time < T - eps)
       {
-        // SIGINT/SIGTERM on any rank: checkpoint and stop. A checkpoint is
-        // also due every run/checkpoint interval of wall time (rank 0's clock
-        // decides for all).
-        const double since_checkpoint =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - s.last_checkpoint)
-            .count();
-        const unsigned int local_flags[2] = {
-          interrupt_requested() ? 1u : 0u,
-          (s.is_root && since_checkpoint > s.settings.checkpoint_interval) ? 1u : 0u};
-        unsigned int flags[2];
-        Utilities::MPI::max(ArrayView<const unsigned int>(local_flags, 2), s.comm,
-                            ArrayView<unsigned int>(flags, 2));
-        if (flags[1] > 0)
-          {
-            PhaseTimer::Scope t(timer, "checkpoint");
-            s.write_checkpoint();
-          }
-        if (flags[0] > 0)
-          {
-            s.write_checkpoint();
-            if (s.history)
-              s.history->flush();
-            s.write_summary("interrupted", "");
-            s.log << "interrupted at step " << s.step_number << ", t = " << s.time
-                  << " s; checkpoint written. Continue with --restart " << s.folder.path()
-                  << std::endl;
-            throw Interrupted("interrupted at t = " + std::to_string(s.time) +
-                              " s; checkpoint written, continue with --restart " + s.folder.path());
-          }
+        s.checkpoint_if_due();
         // The stable step (what the collapse check looks at: the last step,
         // cut to end at T, can be far shorter without any trouble).
         const double dt_stable = dt_rule();
@@ -1245,59 +1326,8 @@ namespace hybeam
         }
         s.peak_force      = std::max(s.peak_force, std::abs(s.model.striker.force[1]));
         s.peak_deflection = std::max(s.peak_deflection, -report.midspan_u[1]);
-        if (s.time >= s.next_history - eps || s.time >= T - eps)
-          {
-            PhaseTimer::Scope t(timer, "history");
-            s.write_history_row();
-            while (s.next_history <= s.time + eps)
-              s.next_history += s.output.history_interval;
-          }
-        if (s.time >= s.next_output - eps || s.time >= T - eps)
-          {
-            PhaseTimer::Scope t(timer, "output");
-            s.write_output();
-            while (s.next_output <= s.time + eps)
-              s.next_output += s.settings.output_interval;
-            s.keep_good_state(true);
-          }
-        else if (s.checks.good_state_interval > 0 &&
-                 s.step_number % s.checks.good_state_interval == 0)
-          {
-            PhaseTimer::Scope t(timer, "good state copies");
-            s.keep_good_state(false);
-          }
-        const auto   now     = std::chrono::steady_clock::now();
-        const double elapsed = std::chrono::duration<double>(now - s.start_wall).count();
-
-        if (s.log.screen_is_terminal() &&
-            std::chrono::duration<double>(now - s.last_bar).count() > 0.25)
-          {
-            // one-line progress bar, redrawn in place
-            s.last_bar              = now;
-            const double       frac = s.time / T;
-            const int          w    = 30;
-            std::ostringstream bar;
-            bar << "\r[" << std::string(int(frac * w), '#') << std::string(w - int(frac * w), ' ')
-                << "] " << std::fixed << std::setprecision(1) << 100. * frac
-                << "%  t = " << std::scientific << std::setprecision(3) << s.time << " s  step "
-                << s.step_number << "  left ~" << std::fixed << std::setprecision(0)
-                << (frac > 0 ? elapsed * (1 - frac) / frac : 0.) << " s \033[K";
-            s.log.screen_only(bar.str());
-          }
-        if (std::chrono::duration<double>(now - s.last_progress).count() >
-              s.settings.progress_interval ||
-            s.time >= T - eps)
-          {
-            if (s.log.screen_is_terminal())
-              s.log.screen_only("\r\033[K");
-            s.last_progress   = now;
-            const double frac = s.time / T;
-            s.log << "step " << s.step_number << "  t = " << std::setprecision(4) << s.time
-                  << " s  dt = " << dt << " s (" << s.dt_limiter << ")  " << std::setprecision(3)
-                  << 100. * frac << "%  wall " << elapsed << " s  left ~"
-                  << (frac > 0 ? elapsed * (1 - frac) / frac : 0.) << " s  energy error "
-                  << report.balance_error << std::setprecision(6) << std::endl;
-          }
+        s.write_due_outputs();
+        s.show_progress(dt, report);
       }
     if (s.history)
       s.history->flush();
