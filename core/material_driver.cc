@@ -35,6 +35,7 @@ namespace hybeam
       // L(u) and the residuals r(sigma)
       std::function<void(const double *u, dealii::Tensor<2, 3> &L)> set_L;
       std::function<void(const MaterialPointState &s, double *r)>   residual;
+      double guess[2] = {0., 0.}; ///< elastic guess of the unknowns
     };
 
     double
@@ -45,6 +46,166 @@ namespace hybeam
         s += r[i] * r[i];
       return std::sqrt(s);
     }
+
+    void
+    check_path(const MaterialPath &path)
+    {
+      HYBEAM_CHECK_INPUT(path.rate > 0. && std::isfinite(path.rate),
+                         "hybeam material: --rate = ", path.rate,
+                         " is not allowed: it must be > 0 [1/s].");
+      HYBEAM_CHECK_INPUT(path.final_strain != 0. && std::isfinite(path.final_strain),
+                         "hybeam material: --to = ", path.final_strain,
+                         " is not allowed: it must be a non-zero strain.");
+      HYBEAM_CHECK_INPUT(path.n_steps >= 1, "hybeam material: --steps must be >= 1.");
+      HYBEAM_CHECK_INPUT(path.kind != MaterialPathKind::triaxiality ||
+                           path.stress_state != StressState::plane_stress ||
+                           std::abs(path.triaxiality) <= 2. / 3.,
+                         "hybeam material: --path triaxiality=", path.triaxiality,
+                         " cannot be held in plane stress: allowed -2/3 <= X <= 2/3.");
+    }
+
+    // The control of a path: the prescribed velocity gradient component
+    // (rate Lx), the lateral unknowns, their elastic guess, and the stress
+    // residuals they must drive to zero.
+    Control
+    path_control(const MaterialPath &path, const Material &m, const double Lx)
+    {
+      const bool   three_d = path.stress_state == StressState::three_dimensional;
+      const double nu      = m.poisson_ratio();
+      const double X       = path.triaxiality;
+      Control      c;
+      switch (path.kind)
+        {
+          case MaterialPathKind::uniaxial_strain:
+            c.set_L = [Lx](const double *, dealii::Tensor<2, 3> &L) { L[0][0] = Lx; };
+            break;
+          case MaterialPathKind::simple_shear:
+            c.set_L = [Lx](const double *, dealii::Tensor<2, 3> &L) { L[0][1] = Lx; };
+            break;
+          case MaterialPathKind::uniaxial_stress:
+            if (three_d)
+              {
+                c.n_unknowns = 2;
+                c.guess[0] = c.guess[1] = -nu * Lx;
+                c.set_L                 = [Lx](const double *v, dealii::Tensor<2, 3> &L) {
+                  L[0][0] = Lx;
+                  L[1][1] = v[0];
+                  L[2][2] = v[1];
+                };
+                c.residual = [](const MaterialPointState &s, double *r) {
+                  const auto sigma = s.stress();
+                  r[0]             = sigma[1][1];
+                  r[1]             = sigma[2][2];
+                };
+              }
+            else
+              {
+                c.n_unknowns = 1;
+                c.guess[0] =
+                  (path.stress_state == StressState::plane_strain ? -nu / (1. - nu) : -nu) * Lx;
+                c.set_L = [Lx](const double *v, dealii::Tensor<2, 3> &L) {
+                  L[0][0] = Lx;
+                  L[1][1] = v[0];
+                };
+                c.residual = [](const MaterialPointState &s, double *r) {
+                  r[0] = s.stress()[1][1];
+                };
+              }
+            break;
+          case MaterialPathKind::triaxiality:
+            {
+              c.n_unknowns = 1;
+              if (three_d)
+                {
+                  // axisymmetric elastic guess: sigma_2 = k sigma_1
+                  const double k   = (3. * X - 1.) / (3. * X + 2.);
+                  const double den = 1. - 2. * nu * k;
+                  c.guess[0]       = (std::isfinite(k) && std::abs(den) > 1e-3) ?
+                                       (k - nu * (1. + k)) / den * Lx :
+                                       0.;
+                }
+              c.set_L = [Lx, three_d](const double *v, dealii::Tensor<2, 3> &L) {
+                L[0][0] = Lx;
+                L[1][1] = v[0];
+                if (three_d)
+                  L[2][2] = v[0];
+              };
+              c.residual = [X](const MaterialPointState &s, double *r) {
+                r[0] = -s.p - X * von_mises(s.S);
+              };
+              break;
+            }
+        }
+
+      return c;
+    }
+
+    // Newton iterations (finite-difference Jacobian, backtracking) on the
+    // lateral unknowns u of one step until the control residuals are within
+    // the tolerance that evaluate() returns; then the state belongs to the
+    // accepted unknowns.
+    void
+    solve_mixed_control(const std::function<double(const double *, double *)> &evaluate,
+                        const Control                                         &c,
+                        const double                                           rate,
+                        const unsigned int                                     step,
+                        const double                                           strain,
+                        double                                                *u)
+    {
+      double r[2]      = {0., 0.};
+      double tol       = evaluate(u, r);
+      bool   converged = norm(r, c.n_unknowns) <= tol;
+      for (unsigned int it = 0; it < 50 && !converged; ++it)
+        {
+          // Finite-difference Jacobian.
+          const unsigned int n = c.n_unknowns;
+          double             Jm[2][2];
+          for (unsigned int j = 0; j < n; ++j)
+            {
+              double       v[2] = {u[0], u[1]};
+              const double h    = 1e-6 * (std::abs(u[j]) + rate);
+              v[j] += h;
+              double rp[2];
+              evaluate(v, rp);
+              for (unsigned int i = 0; i < n; ++i)
+                Jm[i][j] = (rp[i] - r[i]) / h;
+            }
+          double du[2] = {0., 0.};
+          if (n == 1)
+            du[0] = -r[0] / Jm[0][0];
+          else
+            {
+              const double det = Jm[0][0] * Jm[1][1] - Jm[0][1] * Jm[1][0];
+              du[0]            = -(Jm[1][1] * r[0] - Jm[0][1] * r[1]) / det;
+              du[1]            = -(-Jm[1][0] * r[0] + Jm[0][0] * r[1]) / det;
+            }
+          // Backtracking on the residual norm.
+          const double r0     = norm(r, n);
+          double       lambda = 1.;
+          double       v[2], rv[2];
+          for (unsigned int ls = 0; ls < 30; ++ls, lambda *= 0.5)
+            {
+              for (unsigned int i = 0; i < n; ++i)
+                v[i] = u[i] + lambda * du[i];
+              tol = evaluate(v, rv);
+              if (norm(rv, n) < r0 || norm(rv, n) <= tol)
+                break;
+            }
+          for (unsigned int i = 0; i < n; ++i)
+            {
+              u[i] = v[i];
+              r[i] = rv[i];
+            }
+          converged = norm(r, n) <= tol;
+        }
+      if (!converged)
+        throw NumericalFault(
+          internal::concat("hybeam material: the mixed control did not converge at step ", step,
+                           " (strain ", strain, "); residual ", norm(r, c.n_unknowns), " Pa."));
+      // The state must belong to the accepted unknowns.
+      evaluate(u, r);
+    }
+
   } // namespace
 
   void
@@ -72,89 +233,16 @@ namespace hybeam
                       const MaterialPath                                    &path,
                       const std::function<void(const MaterialPathSample &)> &sink)
   {
-    HYBEAM_CHECK_INPUT(path.rate > 0. && std::isfinite(path.rate),
-                       "hybeam material: --rate = ", path.rate,
-                       " is not allowed: it must be > 0 [1/s].");
-    HYBEAM_CHECK_INPUT(path.final_strain != 0. && std::isfinite(path.final_strain),
-                       "hybeam material: --to = ", path.final_strain,
-                       " is not allowed: it must be a non-zero strain.");
-    HYBEAM_CHECK_INPUT(path.n_steps >= 1, "hybeam material: --steps must be >= 1.");
-    HYBEAM_CHECK_INPUT(path.kind != MaterialPathKind::triaxiality ||
-                         path.stress_state != StressState::plane_stress ||
-                         std::abs(path.triaxiality) <= 2. / 3.,
-                       "hybeam material: --path triaxiality=", path.triaxiality,
-                       " cannot be held in plane stress: allowed -2/3 <= X <= 2/3.");
-
+    check_path(path);
     Material m = material;
     m.set_stress_state(path.stress_state);
     const bool   three_d = path.stress_state == StressState::three_dimensional;
     const double sgn     = path.final_strain > 0. ? 1. : -1.;
     const double Lx      = sgn * path.rate;
     const double dt      = std::abs(path.final_strain) / path.rate / path.n_steps;
-    const double nu      = m.poisson_ratio();
-    const double X       = path.triaxiality;
 
-    Control c;
-    double  u[2] = {0., 0.};
-    switch (path.kind)
-      {
-        case MaterialPathKind::uniaxial_strain:
-          c.set_L = [&](const double *, dealii::Tensor<2, 3> &L) { L[0][0] = Lx; };
-          break;
-        case MaterialPathKind::simple_shear:
-          c.set_L = [&](const double *, dealii::Tensor<2, 3> &L) { L[0][1] = Lx; };
-          break;
-        case MaterialPathKind::uniaxial_stress:
-          if (three_d)
-            {
-              c.n_unknowns = 2;
-              u[0] = u[1] = -nu * Lx;
-              c.set_L     = [&](const double *v, dealii::Tensor<2, 3> &L) {
-                L[0][0] = Lx;
-                L[1][1] = v[0];
-                L[2][2] = v[1];
-              };
-              c.residual = [](const MaterialPointState &s, double *r) {
-                const auto sigma = s.stress();
-                r[0]             = sigma[1][1];
-                r[1]             = sigma[2][2];
-              };
-            }
-          else
-            {
-              c.n_unknowns = 1;
-              u[0] = (path.stress_state == StressState::plane_strain ? -nu / (1. - nu) : -nu) * Lx;
-              c.set_L = [&](const double *v, dealii::Tensor<2, 3> &L) {
-                L[0][0] = Lx;
-                L[1][1] = v[0];
-              };
-              c.residual = [](const MaterialPointState &s, double *r) { r[0] = s.stress()[1][1]; };
-            }
-          break;
-        case MaterialPathKind::triaxiality:
-          {
-            c.n_unknowns = 1;
-            if (three_d)
-              {
-                // axisymmetric elastic guess: sigma_2 = k sigma_1
-                const double k   = (3. * X - 1.) / (3. * X + 2.);
-                const double den = 1. - 2. * nu * k;
-                u[0] =
-                  (std::isfinite(k) && std::abs(den) > 1e-3) ? (k - nu * (1. + k)) / den * Lx : 0.;
-              }
-            c.set_L = [&, three_d](const double *v, dealii::Tensor<2, 3> &L) {
-              L[0][0] = Lx;
-              L[1][1] = v[0];
-              if (three_d)
-                L[2][2] = v[0];
-            };
-            c.residual = [X](const MaterialPointState &s, double *r) {
-              r[0] = -s.p - X * von_mises(s.S);
-            };
-            break;
-          }
-      }
-
+    const Control      c    = path_control(path, m, Lx);
+    double             u[2] = {c.guess[0], c.guess[1]};
     MaterialPathSample sample;
     sample.state = m.initial_state();
     sink(sample);
@@ -181,63 +269,13 @@ namespace hybeam
           return 1e-11 * scale + floor_abs;
         };
 
-        double r[2] = {0., 0.};
-        double tol  = evaluate(u, r);
         if (c.n_unknowns > 0)
+          solve_mixed_control(evaluate, c, path.rate, step, sample.strain, u);
+        else
           {
-            bool converged = norm(r, c.n_unknowns) <= tol;
-            for (unsigned int it = 0; it < 50 && !converged; ++it)
-              {
-                // Finite-difference Jacobian.
-                const unsigned int n = c.n_unknowns;
-                double             Jm[2][2];
-                for (unsigned int j = 0; j < n; ++j)
-                  {
-                    double       v[2] = {u[0], u[1]};
-                    const double h    = 1e-6 * (std::abs(u[j]) + path.rate);
-                    v[j] += h;
-                    double rp[2];
-                    evaluate(v, rp);
-                    for (unsigned int i = 0; i < n; ++i)
-                      Jm[i][j] = (rp[i] - r[i]) / h;
-                  }
-                double du[2];
-                if (n == 1)
-                  du[0] = -r[0] / Jm[0][0];
-                else
-                  {
-                    const double det = Jm[0][0] * Jm[1][1] - Jm[0][1] * Jm[1][0];
-                    du[0]            = -(Jm[1][1] * r[0] - Jm[0][1] * r[1]) / det;
-                    du[1]            = -(-Jm[1][0] * r[0] + Jm[0][0] * r[1]) / det;
-                  }
-                // Backtracking on the residual norm.
-                const double r0     = norm(r, n);
-                double       lambda = 1.;
-                double       v[2], rv[2];
-                for (unsigned int ls = 0; ls < 30; ++ls, lambda *= 0.5)
-                  {
-                    for (unsigned int i = 0; i < n; ++i)
-                      v[i] = u[i] + lambda * du[i];
-                    tol = evaluate(v, rv);
-                    if (norm(rv, n) < r0 || norm(rv, n) <= tol)
-                      break;
-                  }
-                for (unsigned int i = 0; i < n; ++i)
-                  {
-                    u[i] = v[i];
-                    r[i] = rv[i];
-                  }
-                converged = norm(r, n) <= tol;
-              }
-            if (!converged)
-              throw NumericalFault(
-                internal::concat("hybeam material: the mixed control did not converge at step ",
-                                 step, " (strain ", sample.strain, "); residual ",
-                                 norm(r, c.n_unknowns), " Pa."));
-            // The state must belong to the accepted unknowns.
-            tol = evaluate(u, r);
+            double r[2];
+            evaluate(u, r);
           }
-
         sample.step = step;
         sample.time = step * dt;
         sample.strain += Lx * dt;
