@@ -277,6 +277,23 @@ namespace hybeam
         s += (d ? ", " : "") + internal::concat(p[d]);
       return s + ")";
     }
+
+    // Face particles: whether F is moderate (0.5 < J < 2, stretch ratio
+    // below 3) for the pushed-forward weights w = F^-T t_e, and then F^-T.
+    template <int dim>
+    bool
+    face_push_forward(const Tensor<2, dim> &Fd, Tensor<2, dim> &FinvT)
+    {
+      const double J = dealii::determinant(Fd);
+      if (!(J > 0.5 && J < 2.))
+        return false;
+      const Tensor<2, dim> Fi = dealii::invert(Fd);
+      // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
+      if (!(Fd.norm() * Fi.norm() < 3. * dim))
+        return false;
+      FinvT = dealii::transpose(Fi);
+      return true;
+    }
   } // namespace
 
   // =================================================================
@@ -301,18 +318,95 @@ namespace hybeam
   template <int dim>
   SPHSolver<dim>::~SPHSolver() = default;
 
+  // The global lattice of setup(): n_d points per direction at the cell
+  // centres, rows j_lo..j_hi-1 through the height (negative and beyond
+  // n[1]: wall layers), and the particle number of each lattice point (-1
+  // where empty).
+  template <int dim>
+  struct SPHSolver<dim>::Lattice
+  {
+    std::array<long, 3> n    = {{1, 1, 1}};
+    long                j_lo = 0, j_hi = 0;
+    std::vector<long>   grid;
+
+    std::size_t
+    index(const long i, const long j, const long k) const
+    {
+      return (std::size_t(i) * std::size_t(j_hi - j_lo) + std::size_t(j - j_lo)) * n[2] +
+             std::size_t(k);
+    }
+    bool
+    contains(const long i, const long j, const long k) const
+    {
+      return i >= 0 && i < n[0] && j >= j_lo && j < j_hi && k >= 0 && k < n[2];
+    }
+  };
+
   template <int dim>
   void
   SPHSolver<dim>::setup(const std::vector<std::array<double, 4>> &regions)
   {
+    Lattice lattice = make_lattice();
+    set_discretisation_constants();
+
+    const bool hybrid = !regions.empty();
+    const long walls  = hybrid ? 0 : long(params.wall_layers);
+    const bool clamps = !hybrid && geometry.kind == Geometry::Kind::beam &&
+                        (geometry.left_clamped() || geometry.right_clamped());
+    lattice.j_lo = clamps ? -walls : 0;
+    lattice.j_hi = clamps ? lattice.n[1] + walls : lattice.n[1];
+    fill_lattice(regions, lattice);
+    const double mass = rho0 * spacing[0] * spacing[1] * spacing[2];
+    init_particle_fields(mass);
+
+    pair_i.clear();
+    pair_j.clear();
+    if (params.neighbours == Neighbours::pseudo_spring)
+      {
+        build_spring_network(lattice);
+        init_pair_arrays();
+        build_incidence();
+      }
+
+    // Domain bounds for the fault check.
+    const double x_lo = geometry.x_min(), x_hi = geometry.x_max();
+    const double H = geometry.height(), B = geometry.breadth;
+    double       margin = params.domain_margin;
+    if (margin <= 0.)
+      margin = params.domain_margin_factor * std::max({x_hi - x_lo, H, dim == 3 ? B : 0.});
+    bounds[0] = x_lo - margin, bounds[1] = x_hi + margin;
+    bounds[2] = -walls * spacing[1] - margin, bounds[3] = H + walls * spacing[1] + margin;
+    bounds[4] = -margin, bounds[5] = B + margin;
+
+    contact_k = params.contact_stiffness * mass * c_ref * c_ref / (params.dx * params.dx);
+    reset_bookkeeping();
+    // threads = 0 (all cores): a very small particle set runs on one
+    // thread (below two blocks of the particle loops there is nothing to
+    // split). A hybrid window of ~1000 particles gains from two: with the
+    // FE and SPH sharing one pool (ThreadTeam) and blocks of 256,
+    // cases/long_beam at L/H = 100 (928 particles) took 3.2-3.7 s on two
+    // threads against 4.5-5.4 s on one (alternating runs, 2-core VM).
+    // Before, on two separate pools with blocks of 1024, two threads were
+    // slower (6.3 s against 5.1 s). Results do not depend on it.
+    if (params.threads == 0 && x.size() < min_particles_per_extra_thread && team.n_threads() > 1)
+      team = ThreadTeam(1);
+    rebuild_neighbour_lists();
+  }
+
+  // Points per direction n_d = round(extent_d/dx) and the lattice spacings
+  // (checked: at least two layers through the height, spacings within 10%
+  // of each other).
+  template <int dim>
+  typename SPHSolver<dim>::Lattice
+  SPHSolver<dim>::make_lattice()
+  {
     const double dx     = params.dx;
-    const double x_lo   = geometry.x_min();
-    const double x_hi   = geometry.x_max();
     const double H      = geometry.height();
     const double B      = geometry.breadth;
-    const double ext[3] = {x_hi - x_lo, H, B};
+    const double ext[3] = {geometry.x_max() - geometry.x_min(), H, B};
 
-    std::array<long, 3> n = {{1, 1, 1}};
+    Lattice lattice;
+    auto   &n = lattice.n;
     for (unsigned int d = 0; d < dim; ++d)
       {
         n[d]       = std::max(1L, std::lround(ext[d] / dx));
@@ -335,30 +429,53 @@ namespace hybeam
                        " m differ by more than 10%. Choose dx so that it divides the length, "
                        "height",
                        dim == 3 ? " and breadth" : "", " of the body (nearly) exactly.");
-
-    h                = params.h_over_dx * dx;
-    kernel           = sph::Kernel(params.kernel, dim, h);
-    rho0             = material.density();
-    c_ref            = material.wave_speed();
-    c_ratio_ref      = material.sound_speed(1.);
-    w_dx             = kernel.value(dx);
-    ks               = dim == 2 ? 1. / B : 1.;
     contact_distance = s_min;
+    return lattice;
+  }
 
-    const bool hybrid = !regions.empty();
-    const long walls  = hybrid ? 0 : long(params.wall_layers);
-    const bool clamps = !hybrid && geometry.kind == Geometry::Kind::beam &&
-                        (geometry.left_clamped() || geometry.right_clamped());
-    const long   j_lo = clamps ? -walls : 0, j_hi = clamps ? n[1] + walls : n[1];
-    const long   nj   = j_hi - j_lo;
-    const double mass = rho0 * spacing[0] * spacing[1] * spacing[2];
+  // Kernel, reference density and wave speed, and the hourglass projection
+  // limit: 0.1 r, and at most the strain at which the hourglass stiffness
+  // c_hg E reaches the initial yield stress (so the hourglass resistance of
+  // a pair never exceeds the strength).
+  template <int dim>
+  void
+  SPHSolver<dim>::set_discretisation_constants()
+  {
+    const double dx = params.dx;
+    h               = params.h_over_dx * dx;
+    kernel          = sph::Kernel(params.kernel, dim, h);
+    rho0            = material.density();
+    c_ref           = material.wave_speed();
+    c_ratio_ref     = material.sound_speed(1.);
+    w_dx            = kernel.value(dx);
+    ks              = dim == 2 ? 1. / geometry.breadth : 1.;
 
-    // Global lattice: index (i, j, k) -> particle number, -1 where empty.
-    const std::size_t grid_size = std::size_t(n[0]) * std::size_t(nj) * std::size_t(n[2]);
-    std::vector<long> grid(grid_size, -1);
-    auto              grid_index = [&](long i, long j, long k) {
-      return (std::size_t(i) * nj + std::size_t(j - j_lo)) * n[2] + std::size_t(k);
-    };
+    hg_limit        = 0.1;
+    eps_yield       = std::numeric_limits<double>::infinity();
+    const double sy = material.yield_stress(material.initial_state());
+    if (std::isfinite(sy) && sy > 0.)
+      {
+        eps_yield = sy / material.youngs_modulus();
+        if (params.hourglass_control > 0.)
+          hg_limit =
+            std::min(hg_limit, sy / (params.hourglass_control * material.youngs_modulus()));
+      }
+  }
+
+  // The reference positions X, kinds and flags of the particles: every
+  // lattice point inside the body (and the regions, when given), plus the
+  // wall layers over the clamp lengths; lattice.grid numbers them.
+  template <int dim>
+  void
+  SPHSolver<dim>::fill_lattice(const std::vector<std::array<double, 4>> &regions, Lattice &lattice)
+  {
+    const double dx     = params.dx;
+    const double x_lo   = geometry.x_min();
+    const bool   hybrid = !regions.empty();
+    const auto  &n      = lattice.n;
+    lattice.grid.assign(std::size_t(n[0]) * std::size_t(lattice.j_hi - lattice.j_lo) *
+                          std::size_t(n[2]),
+                        -1);
     auto coordinate = [&](long i, long j, long k) {
       Tensor<1, dim> p;
       p[0] = x_lo + (i + 0.5) * spacing[0];
@@ -382,9 +499,8 @@ namespace hybeam
     kinds.clear();
     is_prescribed.clear();
     is_wall.clear();
-    const auto &vp = geometry.velocity_patch;
     for (long i = 0; i < n[0]; ++i)
-      for (long j = j_lo; j < j_hi; ++j)
+      for (long j = lattice.j_lo; j < lattice.j_hi; ++j)
         for (long k = 0; k < n[2]; ++k)
           {
             const Tensor<1, dim> p    = coordinate(i, j, k);
@@ -396,42 +512,56 @@ namespace hybeam
               }
             else if (!geometry.inside(p[0], p[1]) || !in_regions(p))
               continue;
-            grid[grid_index(i, j, k)] = long(X.size());
+            lattice.grid[lattice.index(i, j, k)] = long(X.size());
             X.push_back(p);
             kinds.push_back(static_cast<unsigned char>(wall ? Kind::fixed : Kind::free));
             is_wall.push_back(wall);
-            bool presc = false;
-            if (vp.enabled && !wall)
-              {
-                double along = 0., dist = 0.;
-                switch (vp.edge)
-                  {
-                    case Notch::Face::bottom:
-                      along = p[0], dist = p[1];
-                      break;
-                    case Notch::Face::top:
-                      along = p[0], dist = H - p[1];
-                      break;
-                    case Notch::Face::left:
-                      along = p[1], dist = p[0] - x_lo;
-                      break;
-                    case Notch::Face::right:
-                      along = p[1], dist = x_hi - p[0];
-                      break;
-                  }
-                const double       tol = 1e-9 * dx;
-                const unsigned int dn =
-                  (vp.edge == Notch::Face::bottom || vp.edge == Notch::Face::top) ? 1 : 0;
-                presc = dist < spacing[dn] && along >= vp.from - tol && along <= vp.to + tol;
-              }
-            is_prescribed.push_back(presc);
+            is_prescribed.push_back(!wall && in_velocity_patch(p));
           }
-    const std::size_t N = X.size();
-    HYBEAM_CHECK_INPUT(N > 0, "sph: no particle inside the body",
+    HYBEAM_CHECK_INPUT(!X.empty(), "sph: no particle inside the body",
                        hybrid ? " and the SPH windows" : "", " with sph/particle spacing = ", dx,
                        " m.");
+  }
 
-    x = X;
+  // Whether a body particle at @p p carries the prescribed velocity: within
+  // one lattice spacing of the patch's edge, between its ends.
+  template <int dim>
+  bool
+  SPHSolver<dim>::in_velocity_patch(const Tensor<1, dim> &p) const
+  {
+    const auto &vp = geometry.velocity_patch;
+    if (!vp.enabled)
+      return false;
+    const double x_lo = geometry.x_min(), x_hi = geometry.x_max(), H = geometry.height();
+    double       along = 0., dist = 0.;
+    switch (vp.edge)
+      {
+        case Notch::Face::bottom:
+          along = p[0], dist = p[1];
+          break;
+        case Notch::Face::top:
+          along = p[0], dist = H - p[1];
+          break;
+        case Notch::Face::left:
+          along = p[1], dist = p[0] - x_lo;
+          break;
+        case Notch::Face::right:
+          along = p[1], dist = x_hi - p[0];
+          break;
+      }
+    const double       tol = 1e-9 * params.dx;
+    const unsigned int dn = (vp.edge == Notch::Face::bottom || vp.edge == Notch::Face::top) ? 1 : 0;
+    return dist < spacing[dn] && along >= vp.from - tol && along <= vp.to + tol;
+  }
+
+  // The particle fields at rest: current = reference positions, zero
+  // velocity and force, reference density, initial material state.
+  template <int dim>
+  void
+  SPHSolver<dim>::init_particle_fields(const double mass)
+  {
+    const std::size_t N = X.size();
+    x                   = X;
     v.assign(N, Tensor<1, dim>());
     f_total.assign(N, Tensor<1, dim>());
     xsph_dv.assign(N, Tensor<1, dim>());
@@ -447,84 +577,64 @@ namespace hybeam
     Fdef.assign(N, Tensor<2, dim>(dealii::unit_symmetric_tensor<dim>()));
     R.assign(N, SymmetricTensor<2, dim>());
     broken_count.assign(N, 0);
+  }
 
-    // Spring network: the immediate lattice neighbours (offsets in
-    // {-1, 0, 1}^dim), not across a notch (the segment must stay in the
-    // body), never between two wall particles.
-    pair_i.clear();
-    pair_j.clear();
-    if (params.neighbours == Neighbours::pseudo_spring)
-      {
-        // (The outline is a rectangle: only notches can come between two
-        // particles. A segment through a notch tip counts as across it.)
-        auto line_of_sight = [&](const Tensor<1, dim> &a, const Tensor<1, dim> &b) {
-          return !geometry.segment_touches_notch(a[0], a[1], b[0], b[1]);
-        };
-        for (long i = 0; i < n[0]; ++i)
-          for (long j = j_lo; j < j_hi; ++j)
-            for (long k = 0; k < n[2]; ++k)
-              {
-                const long p = grid[grid_index(i, j, k)];
-                if (p < 0)
-                  continue;
-                for (long di = -1; di <= 1; ++di)
-                  for (long dj = -1; dj <= 1; ++dj)
-                    for (long dk = (dim == 3 ? -1 : 0); dk <= (dim == 3 ? 1 : 0); ++dk)
-                      {
-                        const long ii = i + di, jj = j + dj, kk = k + dk;
-                        if (ii < 0 || ii >= n[0] || jj < j_lo || jj >= j_hi || kk < 0 || kk >= n[2])
-                          continue;
-                        const long q = grid[grid_index(ii, jj, kk)];
-                        if (q <= p)
-                          continue;
-                        if (is_wall[p] && is_wall[q])
-                          continue;
-                        if (!is_wall[p] && !is_wall[q] && !line_of_sight(X[p], X[q]))
-                          continue;
-                        pair_i.push_back(std::uint32_t(p));
-                        pair_j.push_back(std::uint32_t(q));
-                      }
-              }
-        // Sort by (i, j): the pair loops then stream through the particles.
-        std::vector<std::size_t> order(pair_i.size());
-        std::iota(order.begin(), order.end(), 0);
-        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-          return pair_i[a] != pair_i[b] ? pair_i[a] < pair_i[b] : pair_j[a] < pair_j[b];
-        });
-        std::vector<std::uint32_t> pi(order.size()), pj(order.size());
-        for (std::size_t k = 0; k < order.size(); ++k)
-          pi[k] = pair_i[order[k]], pj[k] = pair_j[order[k]];
-        pair_i.swap(pi);
-        pair_j.swap(pj);
-        init_pair_arrays();
-        build_incidence();
-      }
+  // Spring network: the immediate lattice neighbours (offsets in {-1, 0,
+  // 1}^dim), not across a notch (the segment must stay in the body), never
+  // between two wall particles; sorted by (i, j), so that the pair loops
+  // stream through the particles.
+  template <int dim>
+  void
+  SPHSolver<dim>::build_spring_network(const Lattice &lattice)
+  {
+    // (The outline is a rectangle: only notches can come between two
+    // particles. A segment through a notch tip counts as across it.)
+    auto line_of_sight = [&](const Tensor<1, dim> &a, const Tensor<1, dim> &b) {
+      return !geometry.segment_touches_notch(a[0], a[1], b[0], b[1]);
+    };
+    const auto &n = lattice.n;
+    for (long i = 0; i < n[0]; ++i)
+      for (long j = lattice.j_lo; j < lattice.j_hi; ++j)
+        for (long k = 0; k < n[2]; ++k)
+          {
+            const long p = lattice.grid[lattice.index(i, j, k)];
+            if (p < 0)
+              continue;
+            for (long di = -1; di <= 1; ++di)
+              for (long dj = -1; dj <= 1; ++dj)
+                for (long dk = (dim == 3 ? -1 : 0); dk <= (dim == 3 ? 1 : 0); ++dk)
+                  {
+                    const long ii = i + di, jj = j + dj, kk = k + dk;
+                    if (!lattice.contains(ii, jj, kk))
+                      continue;
+                    const long q = lattice.grid[lattice.index(ii, jj, kk)];
+                    if (q <= p)
+                      continue;
+                    if (is_wall[p] && is_wall[q])
+                      continue;
+                    if (!is_wall[p] && !is_wall[q] && !line_of_sight(X[p], X[q]))
+                      continue;
+                    pair_i.push_back(std::uint32_t(p));
+                    pair_j.push_back(std::uint32_t(q));
+                  }
+          }
+    std::vector<std::size_t> order(pair_i.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return pair_i[a] != pair_i[b] ? pair_i[a] < pair_i[b] : pair_j[a] < pair_j[b];
+    });
+    std::vector<std::uint32_t> pi(order.size()), pj(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+      pi[k] = pair_i[order[k]], pj[k] = pair_j[order[k]];
+    pair_i.swap(pi);
+    pair_j.swap(pj);
+  }
 
-    // Domain bounds for the fault check.
-    double margin = params.domain_margin;
-    if (margin <= 0.)
-      margin = params.domain_margin_factor * std::max({ext[0], H, dim == 3 ? B : 0.});
-    bounds[0] = x_lo - margin, bounds[1] = x_hi + margin;
-    bounds[2] = -walls * spacing[1] - margin, bounds[3] = H + walls * spacing[1] + margin;
-    bounds[4] = -margin, bounds[5] = B + margin;
-
-    contact_k = params.contact_stiffness * mass * c_ref * c_ref / (dx * dx);
-    // Hourglass projection limit: 0.1 r, and at most the strain at which the
-    // hourglass stiffness c_hg E reaches the initial yield stress (so the
-    // hourglass resistance of a pair never exceeds the strength).
-    hg_limit  = 0.1;
-    eps_yield = std::numeric_limits<double>::infinity();
-    {
-      const double sy = material.yield_stress(material.initial_state());
-      if (std::isfinite(sy) && sy > 0.)
-        {
-          eps_yield = sy / material.youngs_modulus();
-          if (params.hourglass_control > 0.)
-            hg_limit =
-              std::min(hg_limit, sy / (params.hourglass_control * material.youngs_modulus()));
-        }
-    }
-
+  // Counters and energy accumulators of a new run.
+  template <int dim>
+  void
+  SPHSolver<dim>::reset_bookkeeping()
+  {
     broken.clear();
     first_break          = -1.;
     current_time         = 0.;
@@ -539,17 +649,6 @@ namespace hybeam
     n_rebuilds           = 0;
     forces_computed      = false;
     fault_message.clear();
-    // threads = 0 (all cores): a very small particle set runs on one
-    // thread (below two blocks of the particle loops there is nothing to
-    // split). A hybrid window of ~1000 particles gains from two: with the
-    // FE and SPH sharing one pool (ThreadTeam) and blocks of 256,
-    // cases/long_beam at L/H = 100 (928 particles) took 3.2-3.7 s on two
-    // threads against 4.5-5.4 s on one (alternating runs, 2-core VM).
-    // Before, on two separate pools with blocks of 1024, two threads were
-    // slower (6.3 s against 5.1 s). Results do not depend on it.
-    if (params.threads == 0 && x.size() < min_particles_per_extra_thread && team.n_threads() > 1)
-      team = ThreadTeam(1);
-    rebuild_neighbour_lists();
   }
 
   template <int dim>
@@ -758,77 +857,108 @@ namespace hybeam
     return std::any_of(flag.begin(), flag.end(), [](unsigned char f) { return f != 0; });
   }
 
+  // Cell list of the current positions (cells of size Rc, counting sort,
+  // stable: the particles of a cell in increasing order).
   template <int dim>
-  void
-  SPHSolver<dim>::rebuild_neighbour_lists()
+  struct SPHSolver<dim>::CellList
   {
-    const std::size_t N    = n_particles();
-    const bool        full = params.neighbours == Neighbours::full_support;
-    const double      skin = params.neighbour_skin * params.dx;
-    const double      Rc   = (full ? kernel.support() : contact_distance) + skin;
-    const double      R2   = Rc * Rc;
+    Tensor<1, dim>             lo;
+    double                     size = 1.;
+    std::array<long, 3>        nc   = {{1, 1, 1}};
+    std::vector<std::uint32_t> start, items;
 
-    // Cell list of the current positions (counting sort, stable).
+    long
+    coordinate(const Tensor<1, dim> &p, const unsigned int d) const
+    {
+      return std::min(nc[d] - 1, std::max(0L, long((p[d] - lo[d]) / size)));
+    }
+  };
+
+  template <int dim>
+  typename SPHSolver<dim>::CellList
+  SPHSolver<dim>::make_cell_list(const double Rc) const
+  {
+    const std::size_t N = n_particles();
+    CellList          cells;
+    cells.size        = Rc;
     Tensor<1, dim> lo = x[0], hi = x[0];
     for (const auto &p : x)
       for (unsigned int d = 0; d < dim; ++d)
         lo[d] = std::min(lo[d], p[d]), hi[d] = std::max(hi[d], p[d]);
-    std::array<long, 3> nc = {{1, 1, 1}};
+    cells.lo = lo;
+    auto &nc = cells.nc;
     for (unsigned int d = 0; d < dim; ++d)
       nc[d] = std::max(1L, std::min(long(1) << 20, long((hi[d] - lo[d]) / Rc) + 1));
     const std::size_t          n_cells = std::size_t(nc[0]) * nc[1] * nc[2];
-    std::vector<std::uint32_t> cell_of(N), cell_start(n_cells + 1, 0), cell_items(N);
-    auto                       cell_coord = [&](const Tensor<1, dim> &p, unsigned int d) {
-      return std::min(nc[d] - 1, std::max(0L, long((p[d] - lo[d]) / Rc)));
-    };
+    std::vector<std::uint32_t> cell_of(N);
+    cells.start.assign(n_cells + 1, 0);
+    cells.items.resize(N);
     for (std::size_t i = 0; i < N; ++i)
       {
         std::size_t cidx = 0;
         for (unsigned int d = 0; d < dim; ++d)
-          cidx = cidx * nc[d] + cell_coord(x[i], d);
+          cidx = cidx * nc[d] + cells.coordinate(x[i], d);
         cell_of[i] = std::uint32_t(cidx);
-        ++cell_start[cidx + 1];
+        ++cells.start[cidx + 1];
       }
     for (std::size_t k = 0; k < n_cells; ++k)
-      cell_start[k + 1] += cell_start[k];
-    {
-      std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-      for (std::size_t i = 0; i < N; ++i)
-        cell_items[fill[cell_of[i]]++] = std::uint32_t(i);
-    }
+      cells.start[k + 1] += cells.start[k];
+    std::vector<std::uint32_t> fill(cells.start.begin(), cells.start.end() - 1);
+    for (std::size_t i = 0; i < N; ++i)
+      cells.items[fill[cell_of[i]]++] = std::uint32_t(i);
+    return cells;
+  }
 
-    auto wanted = [&](std::size_t i, std::size_t j) -> bool {
-      const Kind ki = kind(i), kj = kind(j);
-      if (ki != Kind::free && kj != Kind::free && !(full && ki == Kind::slave && kj == Kind::slave))
-        return false; // fixed-fixed, fixed-slave (and slave-slave contact) never act
-      if ((x[i] - x[j]).norm_square() >= R2)
-        return false;
-      if (full)
-        {
-          // Not across a notch: the reference segment must stay in the body
-          // (wall particles are outside the body; skip the test for them).
-          if (ki == Kind::fixed || kj == Kind::fixed)
-            return true;
-          return !geometry.segment_touches_notch(X[i][0], X[i][1], X[j][0], X[j][1]);
-        }
-      // Contact candidates: not a spring partner (broken springs are handled
-      // in the spring loop).
-      for (std::uint32_t e = inc_offset[i]; e < inc_offset[i + 1]; ++e)
-        {
-          const std::uint32_t k     = inc_entry[e] & index_mask;
-          const std::uint32_t other = (inc_entry[e] & second_bit) ? pair_i[k] : pair_j[k];
-          if (other == j)
-            return false;
-        }
-      return true;
-    };
+  // Whether the pair (i, j) goes into the rebuilt list: full support, a
+  // pair within Rc not across a notch; pseudo-spring mode, a contact
+  // candidate within Rc that is not a spring (broken springs are handled in
+  // the spring loop).
+  template <int dim>
+  bool
+  SPHSolver<dim>::wanted_in_list(const std::size_t i, const std::size_t j, const double R2) const
+  {
+    const bool full = params.neighbours == Neighbours::full_support;
+    const Kind ki = kind(i), kj = kind(j);
+    if (ki != Kind::free && kj != Kind::free && !(full && ki == Kind::slave && kj == Kind::slave))
+      return false; // fixed-fixed, fixed-slave (and slave-slave contact) never act
+    if ((x[i] - x[j]).norm_square() >= R2)
+      return false;
+    if (full)
+      {
+        // Not across a notch: the reference segment must stay in the body
+        // (wall particles are outside the body; skip the test for them).
+        if (ki == Kind::fixed || kj == Kind::fixed)
+          return true;
+        return !geometry.segment_touches_notch(X[i][0], X[i][1], X[j][0], X[j][1]);
+      }
+    for (std::uint32_t e = inc_offset[i]; e < inc_offset[i + 1]; ++e)
+      {
+        const std::uint32_t k     = inc_entry[e] & index_mask;
+        const std::uint32_t other = (inc_entry[e] & second_bit) ? pair_i[k] : pair_j[k];
+        if (other == j)
+          return false;
+      }
+    return true;
+  }
 
-    // Two passes over the particles (count, fill): deterministic order.
+  // The pairs (i, j > i) within Rc that wanted_in_list() accepts, in two
+  // passes over the particles (count, fill): ordered by i, then j.
+  template <int dim>
+  void
+  SPHSolver<dim>::find_close_pairs(const double                Rc,
+                                   std::vector<std::uint32_t> &li,
+                                   std::vector<std::uint32_t> &lj) const
+  {
+    const std::size_t N     = n_particles();
+    const double      R2    = Rc * Rc;
+    const CellList    cells = make_cell_list(Rc);
+    const auto       &nc    = cells.nc;
+
     std::vector<std::uint32_t> count(N + 1, 0);
     auto                       scan = [&](std::size_t i, auto &&emit) {
       std::array<long, 3> ci = {{0, 0, 0}};
       for (unsigned int d = 0; d < dim; ++d)
-        ci[d] = cell_coord(x[i], d);
+        ci[d] = cells.coordinate(x[i], d);
       for (long a = std::max(0L, ci[0] - 1); a <= std::min(nc[0] - 1, ci[0] + 1); ++a)
         for (long b = std::max(0L, ci[1] - 1); b <= std::min(nc[1] - 1, ci[1] + 1); ++b)
           for (long cc = (dim == 3 ? std::max(0L, ci[2] - 1) : 0);
@@ -836,10 +966,10 @@ namespace hybeam
             {
               const std::size_t cidx =
                 dim == 3 ? (std::size_t(a) * nc[1] + b) * nc[2] + cc : std::size_t(a) * nc[1] + b;
-              for (std::uint32_t s = cell_start[cidx]; s < cell_start[cidx + 1]; ++s)
+              for (std::uint32_t s = cells.start[cidx]; s < cells.start[cidx + 1]; ++s)
                 {
-                  const std::uint32_t j = cell_items[s];
-                  if (j > i && wanted(i, j))
+                  const std::uint32_t j = cells.items[s];
+                  if (j > i && wanted_in_list(i, j, R2))
                     emit(j);
                 }
             }
@@ -854,7 +984,8 @@ namespace hybeam
     });
     for (std::size_t i = 0; i < N; ++i)
       count[i + 1] += count[i];
-    std::vector<std::uint32_t> li(count[N]), lj(count[N]);
+    li.assign(count[N], 0);
+    lj.assign(count[N], 0);
     team.parallel_for(N, [&](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
@@ -867,7 +998,18 @@ namespace hybeam
           std::sort(lj.begin() + count[i], lj.begin() + count[i + 1]);
         }
     });
+  }
 
+  template <int dim>
+  void
+  SPHSolver<dim>::rebuild_neighbour_lists()
+  {
+    const bool   full = params.neighbours == Neighbours::full_support;
+    const double skin = params.neighbour_skin * params.dx;
+    const double Rc   = (full ? kernel.support() : contact_distance) + skin;
+
+    std::vector<std::uint32_t> li, lj;
+    find_close_pairs(Rc, li, lj);
     if (full)
       {
         pair_i.swap(li);
@@ -892,6 +1034,17 @@ namespace hybeam
         cand_i.swap(li);
         cand_j.swap(lj);
       }
+    build_candidate_incidence();
+    x_at_build = x;
+    ++n_rebuilds;
+  }
+
+  // Incidence (CSR) of the contact candidates, as that of the pairs.
+  template <int dim>
+  void
+  SPHSolver<dim>::build_candidate_incidence()
+  {
+    const std::size_t N = n_particles();
     cand_force.assign(cand_i.size(), Tensor<1, dim>());
     cand_offset.assign(N + 1, 0);
     for (std::size_t k = 0; k < cand_i.size(); ++k)
@@ -899,16 +1052,12 @@ namespace hybeam
     for (std::size_t i = 0; i < N; ++i)
       cand_offset[i + 1] += cand_offset[i];
     cand_entry.resize(cand_offset[N]);
-    {
-      std::vector<std::uint32_t> fill(cand_offset.begin(), cand_offset.end() - 1);
-      for (std::size_t k = 0; k < cand_i.size(); ++k)
-        {
-          cand_entry[fill[cand_i[k]]++] = std::uint32_t(k);
-          cand_entry[fill[cand_j[k]]++] = std::uint32_t(k) | second_bit;
-        }
-    }
-    x_at_build = x;
-    ++n_rebuilds;
+    std::vector<std::uint32_t> fill(cand_offset.begin(), cand_offset.end() - 1);
+    for (std::size_t k = 0; k < cand_i.size(); ++k)
+      {
+        cand_entry[fill[cand_i[k]]++] = std::uint32_t(k);
+        cand_entry[fill[cand_j[k]]++] = std::uint32_t(k) | second_bit;
+      }
   }
 
   // =================================================================
@@ -1053,6 +1202,101 @@ namespace hybeam
     return "";
   }
 
+  // =================================================================
+  // Forces: the phases of compute_forces
+  // =================================================================
+
+  // Per-block partial sums of one compute_forces, added in block order.
+  template <int dim>
+  struct SPHSolver<dim>::StepSums
+  {
+    std::vector<double>        visc, cpot, hgw, slw; ///< per pair block
+    std::vector<std::uint32_t> n_new;                ///< springs broken in the pair block
+    std::vector<double>        cand_cpot;            ///< per contact candidate block
+  };
+
+  // The material updates of one particle block, done together after the
+  // gradient pass (Material::update_points: elastic-first and
+  // continued-flow updates in SIMD lanes; 2D).
+  template <int dim>
+  struct SPHSolver<dim>::MaterialBatch
+  {
+    alignas(64) double L[4][block_size], rr[block_size];
+    MaterialPointState *state[block_size];
+    std::uint32_t       index[block_size];
+    unsigned int        n = 0;
+  };
+
+  // Constants of the particle pass (2), computed once per call outside
+  // the block loop.
+  template <int dim>
+  struct SPHSolver<dim>::ParticleConstants
+  {
+    bool               pstress;        ///< plane stress
+    GradientCorrection correction;     ///< sph/gradient correction
+    double             thr;            ///< sph/correction threshold
+    double             inv_rho0;       ///< 1/rho0
+    double             c_scale;        ///< c = c_ref c(rr3) / c(1)
+    bool               walls_stressed; ///< sph/wall stress
+  };
+
+  // Raw pointers to the arrays of the pair loop, taken once per block: the
+  // stores of the loop cannot alias the member vectors.
+  template <int dim>
+  struct SPHSolver<dim>::PairArrays
+  {
+    explicit PairArrays(SPHSolver &s)
+      : pi(s.pair_i.data())
+      , pj(s.pair_j.data())
+      , kd(s.kinds.data())
+      , Dp(s.damage.data())
+      , pf(s.pair_f.data())
+      , pdam(s.pair_damage.data())
+      , pch(s.pair_changed.data())
+      , pF(s.pair_F.data())
+      , phg(s.pair_hg.data())
+      , xp(s.x.data())
+      , vp(s.v.data())
+      , X0p(s.pair_X0.data())
+      , Pp(s.Pst.data())
+      , Fp(s.Fdef.data())
+      , wp(s.inc_w.data())
+      , si(s.pair_slot_i.data())
+      , sj(s.pair_slot_j.data())
+      , cp(s.c.data())
+      , rp(s.rho.data())
+      , mp(s.m.data())
+      , fout(s.pair_force.data())
+      , rbreak(s.pair_rbreak.data())
+      , hgs(s.hg_scale.data())
+      , sz(s.psize.data())
+    {}
+    const std::uint32_t *const  pi;
+    const std::uint32_t *const  pj;
+    const unsigned char *const  kd;
+    const double *const         Dp;
+    double *const               pf;
+    double *const               pdam;
+    unsigned char *const        pch;
+    const double *const         pF;
+    const double *const         phg;
+    const Tensor<1, dim> *const xp;
+    const Tensor<1, dim> *const vp;
+    const Tensor<1, dim> *const X0p;
+    const Tensor<2, dim> *const Pp;
+    const Tensor<2, dim> *const Fp;
+    const Tensor<1, dim> *const wp;
+    const std::uint32_t *const  si;
+    const std::uint32_t *const  sj;
+    const double *const         cp;
+    const double *const         rp;
+    const double *const         mp;
+    Tensor<1, dim> *const       fout;
+    double *const               rbreak;
+    const double *const         hgs;
+    const double *const         sz;
+  };
+
   template <int dim>
   void
   SPHSolver<dim>::compute_forces(const double dt, Striker *striker)
@@ -1061,22 +1305,30 @@ namespace hybeam
     current_time += dt;
     if (needs_rebuild())
       rebuild_neighbour_lists();
-
-    const std::size_t N              = n_particles();
-    const std::size_t P              = pair_i.size();
-    const std::size_t nb             = ThreadPool::n_blocks(N, block_size);
-    const std::size_t npb            = ThreadPool::n_blocks(P, block_size);
-    const bool        pstress        = material.stress_state() == StressState::plane_stress;
-    const auto        correction     = params.gradient_correction;
-    const double      thr            = params.correction_threshold;
-    const double      inv_rho0       = 1. / rho0;
-    const double      c_scale        = c_ref / c_ratio_ref; // c = c_ref c(rr3) / c(1)
-    const bool        walls_stressed = params.wall_stress;
+    const std::size_t nb  = ThreadPool::n_blocks(n_particles(), block_size);
+    const std::size_t npb = ThreadPool::n_blocks(pair_i.size(), block_size);
     block_fault.assign(std::max(nb, npb), std::string());
 
-    // (1) Kernel values and gradient factors per pair at the current positions.
+    StepSums sums;
+    evaluate_kernels();              // (1)
+    update_particles(dt);            // (2)
+    compute_pair_forces(sums);       // (3)
+    compute_candidate_contact(sums); // (4)
+    gather_forces();                 // (5)
+    add_striker_contact(striker);    // (6)
+    update_bookkeeping(dt, sums);    // (7)
+    forces_computed = true;
+  }
+
+  // (1) Kernel values and gradient factors per pair at the current
+  // positions; kernel volumes ks m_j / rho_j, once per particle rather than
+  // at each of its pairs (a division each).
+  template <int dim>
+  void
+  SPHSolver<dim>::evaluate_kernels()
+  {
     team.parallel_for(
-      P,
+      pair_i.size(),
       [&](std::size_t b, std::size_t e) {
         for (std::size_t k = b; k < e; ++k)
           {
@@ -1088,38 +1340,48 @@ namespace hybeam
       },
       cheap_per_thread);
 
-    // Kernel volumes ks m_j / rho_j, once per particle rather than at each
-    // of its pairs (a division each).
-    vol.resize(N);
+    vol.resize(n_particles());
     team.parallel_for(
-      N,
+      n_particles(),
       [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i)
           vol[i] = ks * m[i] / rho[i];
       },
       cheap_per_thread);
+  }
 
-    const auto material_fault = [&](const std::size_t kb, const std::size_t i,
-                                    const std::exception &ex) {
-      if (block_fault[kb].empty())
-        block_fault[kb] = internal::concat("sph: material update failed at particle ", i, " at ",
-                                           point_text(x[i]), ": ", ex.what());
-    };
+  template <int dim>
+  void
+  SPHSolver<dim>::material_fault(const std::size_t     kb,
+                                 const std::size_t     i,
+                                 const std::exception &ex)
+  {
+    if (block_fault[kb].empty())
+      block_fault[kb] = internal::concat("sph: material update failed at particle ", i, " at ",
+                                         point_text(x[i]), ": ", ex.what());
+  }
 
-    // (2) Per particle: gradient weights w_e of its pairs, velocity
-    // gradient, continuity, material update over dt (free particles, and
-    // wall particles when they carry stress), stress term of the pair
-    // forces, deformation gradient (hourglass control, face stencils).
-    // Kernel sums use the kernel mass ks m (mass per unit breadth in 2D),
-    // so that V = ks m / rho is an area in 2D and sum V W = 1.
-    team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+  // (2) Per particle: gradient weights w_e of its pairs, velocity gradient,
+  // continuity, material update over dt (free particles, and wall particles
+  // when they carry stress), stress term of the pair forces, deformation
+  // gradient (hourglass control, face stencils). Kernel sums use the kernel
+  // mass ks m (mass per unit breadth in 2D), so that V = ks m / rho is an
+  // area in 2D and sum V W = 1.
+  template <int dim>
+  void
+  SPHSolver<dim>::update_particles(const double dt)
+  {
+    const ParticleConstants consts = {material.stress_state() == StressState::plane_stress,
+                                      params.gradient_correction,
+                                      params.correction_threshold,
+                                      1. / rho0,
+                                      c_ref / c_ratio_ref,
+                                      params.wall_stress};
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       // The block's material updates are done together after the first
       // pass (Material::update_points: elastic-first and continued-flow
       // updates in SIMD lanes).
-      alignas(64) double  bL[4][block_size], brr[block_size];
-      MaterialPointState *bst[block_size];
-      std::uint32_t       bidx[block_size];
-      unsigned int        nu = 0;
+      MaterialBatch batch;
       for (std::size_t i = b; i < e; ++i)
         {
           if (reference_dirty(i))
@@ -1154,26 +1416,11 @@ namespace hybeam
           // a crack tip or in heavy plastic flow the reference stencil no
           // longer describes the neighbourhood, and the updated-Lagrangian
           // weights take over.
-          bool           pushed = false;
           Tensor<2, dim> FinvT;
-          if (is_face[i])
-            {
-              const double J = dealii::determinant(Fd);
-              if (J > 0.5 && J < 2.)
-                {
-                  const Tensor<2, dim> Fi = dealii::invert(Fd);
-                  // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
-                  if (Fd.norm() * Fi.norm() < 3. * dim)
-                    {
-                      FinvT  = dealii::transpose(Fi);
-                      pushed = true;
-                    }
-                }
-            }
-
+          const bool     pushed = is_face[i] && face_push_forward(Fd, FinvT);
           Tensor<2, dim> L;
           double         drho = 0.;
-          if (!pushed && correction != GradientCorrection::none)
+          if (!pushed && consts.correction != GradientCorrection::none)
             {
               // Corrected kernel gradient w_e = s_e C x_ij (s_e = f V_j
               // F_ij, C = B^-1). C is the same for all pairs of i, so one
@@ -1201,7 +1448,7 @@ namespace hybeam
                       }
                   inc_w[en] = -s * xji; // s x_ij; times C below
                 }
-              const Tensor<2, dim> C = correction_matrix(Bm, thr);
+              const Tensor<2, dim> C = correction_matrix(Bm, consts.thr);
               for (unsigned int a = 0; a < dim; ++a)
                 for (unsigned int c2 = 0; c2 < dim; ++c2)
                   {
@@ -1242,44 +1489,12 @@ namespace hybeam
             }
           Fdef[i] = Fd;
 
-          if (ki == Kind::free || (walls_stressed && ki == Kind::fixed))
+          if (ki == Kind::free || (consts.walls_stressed && ki == Kind::fixed))
             {
               rho_next[i] = rho[i] + dt * drho;
               if (!(rho_next[i] > 0.) || !std::isfinite(rho_next[i]))
-                {
-                  if (block_fault[kb].empty())
-                    block_fault[kb] =
-                      internal::concat("sph: particle ", i, " at ", point_text(xi),
-                                       " (reference position ", point_text(X[i]), ") has density ",
-                                       rho_next[i], " kg/m^3 at t = ", current_time, " s.");
-                  rho_next[i] = rho[i];
-                }
-              if constexpr (dim == 2)
-                {
-                  bL[0][nu] = L[0][0];
-                  bL[1][nu] = L[0][1];
-                  bL[2][nu] = L[1][0];
-                  bL[3][nu] = L[1][1];
-                  brr[nu]   = rho_next[i] * inv_rho0;
-                  bst[nu]   = &states[i];
-                  bidx[nu]  = static_cast<std::uint32_t>(i);
-                  ++nu;
-                }
-              else
-                {
-                  Tensor<2, 3> L3;
-                  for (unsigned int a = 0; a < dim; ++a)
-                    for (unsigned int c2 = 0; c2 < dim; ++c2)
-                      L3[a][c2] = L[a][c2];
-                  try
-                    {
-                      material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
-                    }
-                  catch (const std::exception &ex)
-                    {
-                      material_fault(kb, i, ex);
-                    }
-                }
+                density_fault(kb, i);
+              queue_material_update(consts, kb, i, dt, L, batch);
             }
           else
             rho_next[i] = rho[i];
@@ -1287,221 +1502,358 @@ namespace hybeam
 
       if constexpr (dim == 2)
         {
-          const Material::PointErrorHandler on_error =
-            [&](unsigned int q, const std::exception &ex) { material_fault(kb, bidx[q], ex); };
-          material.update_points(nu, bL[0], bL[1], bL[2], bL[3], dt, brr, bst, &on_error);
+          const Material::PointErrorHandler on_error = [&](unsigned int          q,
+                                                           const std::exception &ex) {
+            material_fault(kb, batch.index[q], ex);
+          };
+          material.update_points(batch.n, batch.L[0], batch.L[1], batch.L[2], batch.L[3], dt,
+                                 batch.rr, batch.state, &on_error);
         }
-
-      for (std::size_t i = b; i < e; ++i)
-        {
-          const Kind                ki     = kind(i);
-          const MaterialPointState &st     = states[i];
-          const double              lambda = pstress ? st.thickness_stretch : 1.;
-          Tensor<2, dim>            sh;
-          for (unsigned int a = 0; a < dim; ++a)
-            for (unsigned int c2 = 0; c2 < dim; ++c2)
-              sh[a][c2] = lambda * (st.S[a][c2] - (a == c2 ? st.p : 0.));
-          // V_i sigma_hat_i / ks: the pair force on i is Pst_i w_ij - Pst_j w_ji.
-          const double inv_rho = 1. / rho_next[i];
-          Pst[i]               = (m[i] * inv_rho) * sh;
-          damage[i]            = st.damage;
-          // Hourglass control acts on particles whose springs are all intact:
-          // once a spring broke, the particle's reference stencil changed and
-          // the hourglass error would jump (and release work it never stored).
-          hg_scale[i] = broken_count[i] == 0 ? 1. : 0.;
-          // Contact size: shrinks with compression, never grows beyond dx.
-          psize[i] = std::min(1., dim == 2 ? std::sqrt(rho0 * inv_rho) : std::cbrt(rho0 * inv_rho));
-          if (params.artificial_stress)
-            R[i] = (inv_rho * inv_rho) * artificial_stress(sh, params.artificial_stress_epsilon);
-          if (ki != Kind::slave || !pstress)
-            {
-              const double rr3 = pstress ? rho_next[i] * inv_rho0 / lambda : rho_next[i] * inv_rho0;
-              c[i]             = c_scale * material.sound_speed(rr3);
-            }
-        }
+      particle_force_terms(consts, b, e);
     });
     rho.swap(rho_next);
     all_reference_dirty = false;
+  }
 
-    // (3) Per pair: spring damage and factor, pair force on pair_i (pair_j
-    // gets minus), power of the numerical terms, contact of broken springs.
-    const bool                 pseudo  = params.neighbours == Neighbours::pseudo_spring;
-    const bool                 as_on   = params.artificial_stress;
-    const bool                 use_max = params.spring_damage == SpringDamage::max;
-    const double               as_n    = params.artificial_stress_exponent;
-    const double               alpha = params.alpha, beta = params.beta, h2 = 0.01 * h * h;
-    const double               dc = contact_distance, kc = contact_k;
-    std::vector<double>        visc(npb, 0.), cpot(npb, 0.), hgw(npb, 0.), slw(npb, 0.);
-    std::vector<std::uint32_t> n_new(npb, 0);
-    team.for_blocks(P, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
-      // Local pointers: the stores below cannot alias the member vectors.
-      const std::uint32_t *const  pi         = pair_i.data();
-      const std::uint32_t *const  pj         = pair_j.data();
-      const unsigned char *const  kd         = kinds.data();
-      const double *const         Dp         = damage.data();
-      double *const               pf         = pair_f.data();
-      double *const               pdam       = pair_damage.data();
-      unsigned char *const        pch        = pair_changed.data();
-      const double *const         pF         = pair_F.data();
-      const double *const         phg        = pair_hg.data();
-      const Tensor<1, dim> *const xp         = x.data();
-      const Tensor<1, dim> *const vp         = v.data();
-      const Tensor<1, dim> *const X0p        = pair_X0.data();
-      const Tensor<2, dim> *const Pp         = Pst.data();
-      const Tensor<2, dim> *const Fp         = Fdef.data();
-      const Tensor<1, dim> *const wp         = inc_w.data();
-      const std::uint32_t *const  si         = pair_slot_i.data();
-      const std::uint32_t *const  sj         = pair_slot_j.data();
-      const double *const         cp         = c.data();
-      const double *const         rp         = rho.data();
-      const double *const         mp         = m.data();
-      Tensor<1, dim> *const       fout       = pair_force.data();
-      double *const               rbreak     = pair_rbreak.data();
-      const double *const         hgs        = hg_scale.data();
-      const double *const         sz         = psize.data();
-      const unsigned char         free_kind  = static_cast<unsigned char>(Kind::free);
-      const unsigned char         fixed_kind = static_cast<unsigned char>(Kind::fixed);
+  // A face particle's density fell to zero or below, or is not finite:
+  // the first such fault of the block is kept, the particle keeps its
+  // density.
+  template <int dim>
+  void
+  SPHSolver<dim>::density_fault(const std::size_t kb, const std::size_t i)
+  {
+    if (block_fault[kb].empty())
+      block_fault[kb] =
+        internal::concat("sph: particle ", i, " at ", point_text(x[i]), " (reference position ",
+                         point_text(X[i]), ") has density ", rho_next[i],
+                         " kg/m^3 at t = ", current_time, " s.");
+    rho_next[i] = rho[i];
+  }
 
-      const double        support2 = kernel.support() * kernel.support();
-      double              pv = 0., pc = 0., ph = 0., ps = 0.;
-      const unsigned char slave_kind = static_cast<unsigned char>(Kind::slave);
-      std::uint32_t       nn         = 0;
-      for (std::size_t k = b; k < e; ++k)
-        {
-          const std::uint32_t i = pi[k], j = pj[k];
-          const unsigned char ki = kd[i], kj = kd[j];
-          Tensor<1, dim>      fo;
-          if (ki != free_kind && kj != free_kind)
-            {
-              fout[k] = fo;
-              pch[k]  = 0;
-              continue;
-            }
-          // Spring damage from the particle damage (a wall particle's own
-          // damage does not count); f non-increasing.
-          // A particle that failed completely (D >= 1) cannot hold a spring,
-          // whatever the rule: with the mean rule it would otherwise stay tied
-          // to intact neighbours while the material no longer limits its
-          // deformation.
-          const double Di = Dp[i], Dj = Dp[j];
-          double       D = ki == fixed_kind ? Dj :
-                           kj == fixed_kind ? Di :
-                           use_max          ? std::max(Di, Dj) :
-                                              0.5 * (Di + Dj);
-          if ((ki != fixed_kind && Di >= 1.) || (kj != fixed_kind && Dj >= 1.))
-            D = std::max(D, params.critical_damage);
-          const Tensor<1, dim> xij   = xp[i] - xp[j];
-          const Tensor<1, dim> vij   = vp[i] - vp[j];
-          const double         r2    = xij.norm_square();
-          const double         f_old = pf[k];
-          double               f     = f_old;
-          if (pseudo)
-            {
-              pdam[k] = std::max(pdam[k], D);
-              if (f_old > 0.)
-                {
-                  f = spring_factor_law(pdam[k], f_old);
-                  // A spring whose particles have moved apart beyond the
-                  // kernel support carries no force (W and its gradient are
-                  // zero there): the material between them has separated.
-                  // It breaks for good, as at critical damage; otherwise it
-                  // would pull again when the two came back within 2h (a
-                  // crack that heals) and its hourglass term would act at any
-                  // range.
-                  if (r2 >= support2)
-                    f = 0.;
-                  nn += (f == 0.);
-                }
-            }
-          else
-            {
-              pdam[k] = D;
-              f       = spring_factor_law(D, 1.);
-            }
-          pch[k] = f != f_old;
-          pf[k]  = f;
-          if (f > 0.)
-            {
-              const double   F = pF[k];
-              Tensor<1, dim> fa; // numerical (artificial) part
-              if (F != 0.)
-                {
-                  fo = Pp[i] * wp[si[k]] - Pp[j] * wp[sj[k]];
-                  // Free-slave pair: the power of the slave's stress on its
-                  // velocity difference to the free particle, which no
-                  // internal energy holds (see slave_stress_work()).
-                  if (kj == slave_kind)
-                    ps += (Pp[j] * wp[sj[k]]) * vij;
-                  else if (ki == slave_kind)
-                    ps -= (Pp[i] * wp[si[k]]) * vij;
-                  const double vx = vij * xij;
-                  if (vx < 0. || as_on)
-                    {
-                      const double         mm = ks * mp[i] * mp[j];
-                      const Tensor<1, dim> g  = F * xij;
-                      if (as_on)
-                        {
-                          const double phi = std::pow(pair_W[k] / w_dx, as_n);
-                          fa += (f * mm * phi) * ((R[i] + R[j]) * g);
-                        }
-                      if (vx < 0.)
-                        {
-                          // one division for mu = h vx / (r2 + h2) and 1 / rbar
-                          const double cbar = 0.5 * (cp[i] + cp[j]);
-                          const double rbar = 0.5 * (rp[i] + rp[j]);
-                          const double q    = r2 + h2;
-                          const double inv  = 1. / (q * rbar);
-                          const double mu   = h * vx * rbar * inv;
-                          const double Pi   = (-alpha * cbar * mu + beta * mu * mu) * q * inv;
-                          fa -= (f * mm * Pi) * g;
-                        }
-                    }
-                }
-              if (phg[k] != 0. && r2 > 0.)
-                {
-                  // Hourglass control: gamma = F_bar X_ji - x_ji, its projection
-                  // on the pair delta = gamma . x_ji / r (limited to 0.1 r),
-                  // force k delta along x_ij on i.
-                  const Tensor<1, dim> gamma = (0.5 * (Fp[i] + Fp[j])) * X0p[k] + xij;
-                  const double         gx = std::clamp(gamma * xij, -hg_limit * r2, hg_limit * r2);
-                  const double         sD = std::min(hgs[i], hgs[j]);
-                  const Tensor<1, dim> fh = (-f * sD * phg[k] * gx / r2) * xij;
-                  fa += fh;
-                  ph -= fh * vij;
-                }
-              fo += fa;
-              pv -= fa * vij;
-            }
-          else
-            {
-              // Broken spring: compression-only contact at the current size of
-              // the two particles, never farther than where the spring broke
-              // (a spring that breaks in a compressed zone must not fire its
-              // particles apart).
-              if (pch[k])
-                rbreak[k] = std::sqrt(r2);
-              const double d = std::min(0.5 * dc * (sz[i] + sz[j]), rbreak[k]);
-              if (r2 < d * d)
-                {
-                  const double r  = std::sqrt(r2);
-                  const double dl = d - r;
-                  if (r > 0.)
-                    fo = (kc * dl / r) * xij;
-                  pc += 0.5 * kc * dl * dl;
-                }
-            }
-          fout[k] = fo;
-        }
-      visc[kb]  = pv;
-      slw[kb]   = ps;
-      cpot[kb]  = pc;
-      hgw[kb]   = ph;
-      n_new[kb] = nn;
+  // The material update of particle i with the velocity gradient L over dt:
+  // queued in @p batch in 2D (Material::update_points after the block's
+  // gradient pass), at once in 3D.
+  template <int dim>
+  void
+  SPHSolver<dim>::queue_material_update(const ParticleConstants &consts,
+                                        const std::size_t        kb,
+                                        const std::size_t        i,
+                                        const double             dt,
+                                        const Tensor<2, dim>    &L,
+                                        MaterialBatch           &batch)
+  {
+    const double inv_rho0 = consts.inv_rho0;
+    if constexpr (dim == 2)
+      {
+        const unsigned int nu = batch.n;
+        batch.L[0][nu]        = L[0][0];
+        batch.L[1][nu]        = L[0][1];
+        batch.L[2][nu]        = L[1][0];
+        batch.L[3][nu]        = L[1][1];
+        batch.rr[nu]          = rho_next[i] * inv_rho0;
+        batch.state[nu]       = &states[i];
+        batch.index[nu]       = static_cast<std::uint32_t>(i);
+        ++batch.n;
+        (void)kb;
+        (void)dt;
+      }
+    else
+      {
+        Tensor<2, 3> L3;
+        for (unsigned int a = 0; a < dim; ++a)
+          for (unsigned int c2 = 0; c2 < dim; ++c2)
+            L3[a][c2] = L[a][c2];
+        try
+          {
+            material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
+          }
+        catch (const std::exception &ex)
+          {
+            material_fault(kb, i, ex);
+          }
+      }
+  }
+
+  // After the material update of the particles b..e-1: the stress terms of
+  // their pair forces, artificial stress, sound speed, contact size, and the
+  // particle copies the pair loop reads (damage, hourglass scale).
+  template <int dim>
+  void
+  SPHSolver<dim>::particle_force_terms(const ParticleConstants &consts,
+                                       const std::size_t        b,
+                                       const std::size_t        e)
+  {
+    const bool   pstress  = consts.pstress;
+    const double inv_rho0 = consts.inv_rho0;
+    const double c_scale  = consts.c_scale;
+    for (std::size_t i = b; i < e; ++i)
+      {
+        const Kind                ki     = kind(i);
+        const MaterialPointState &st     = states[i];
+        const double              lambda = pstress ? st.thickness_stretch : 1.;
+        Tensor<2, dim>            sh;
+        for (unsigned int a = 0; a < dim; ++a)
+          for (unsigned int c2 = 0; c2 < dim; ++c2)
+            sh[a][c2] = lambda * (st.S[a][c2] - (a == c2 ? st.p : 0.));
+        // V_i sigma_hat_i / ks: the pair force on i is Pst_i w_ij - Pst_j w_ji.
+        const double inv_rho = 1. / rho_next[i];
+        Pst[i]               = (m[i] * inv_rho) * sh;
+        damage[i]            = st.damage;
+        // Hourglass control acts on particles whose springs are all intact:
+        // once a spring broke, the particle's reference stencil changed and
+        // the hourglass error would jump (and release work it never stored).
+        hg_scale[i] = broken_count[i] == 0 ? 1. : 0.;
+        // Contact size: shrinks with compression, never grows beyond dx.
+        psize[i] = std::min(1., dim == 2 ? std::sqrt(rho0 * inv_rho) : std::cbrt(rho0 * inv_rho));
+        if (params.artificial_stress)
+          R[i] = (inv_rho * inv_rho) * artificial_stress(sh, params.artificial_stress_epsilon);
+        if (ki != Kind::slave || !pstress)
+          {
+            const double rr3 = pstress ? rho_next[i] * inv_rho0 / lambda : rho_next[i] * inv_rho0;
+            c[i]             = c_scale * material.sound_speed(rr3);
+          }
+      }
+  }
+
+  // (3) Per pair: spring damage and factor, pair force on pair_i (pair_j
+  // gets minus), power of the numerical terms, contact of broken springs.
+  template <int dim>
+  void
+  SPHSolver<dim>::compute_pair_forces(StepSums &sums)
+  {
+    const std::size_t npb = ThreadPool::n_blocks(pair_i.size(), block_size);
+    sums.visc.assign(npb, 0.);
+    sums.cpot.assign(npb, 0.);
+    sums.hgw.assign(npb, 0.);
+    sums.slw.assign(npb, 0.);
+    sums.n_new.assign(npb, 0);
+    // Viscosity regulariser; computed here, outside the block loop, so that
+    // the compiler cannot fuse its product into the sums of the loop (the
+    // results stay bitwise those of the single-function version).
+    const double h2 = 0.01 * h * h;
+    team.for_blocks(pair_i.size(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+      pair_forces_block(kb, b, e, h2, sums);
     });
+  }
 
-    // (4) Contact candidates (non-spring pairs within dx): compression-only.
-    const std::size_t   ncb = ThreadPool::n_blocks(cand_i.size(), block_size);
-    std::vector<double> cpot2(ncb, 0.);
+  template <int dim>
+  void
+  SPHSolver<dim>::pair_forces_block(const std::size_t kb,
+                                    const std::size_t b,
+                                    const std::size_t e,
+                                    const double      h2,
+                                    StepSums         &sums)
+  {
+    const PairArrays    a(*this);
+    const unsigned char free_kind  = static_cast<unsigned char>(Kind::free);
+    const unsigned char slave_kind = static_cast<unsigned char>(Kind::slave);
+    double              pv = 0., pc = 0., ph = 0., ps = 0.;
+    std::uint32_t       nn = 0;
+    for (std::size_t k = b; k < e; ++k)
+      {
+        const std::uint32_t i = a.pi[k], j = a.pj[k];
+        const unsigned char ki = a.kd[i], kj = a.kd[j];
+        Tensor<1, dim>      fo;
+        if (ki != free_kind && kj != free_kind)
+          {
+            a.fout[k] = fo;
+            a.pch[k]  = 0;
+            continue;
+          }
+        const Tensor<1, dim> xij   = a.xp[i] - a.xp[j];
+        const Tensor<1, dim> vij   = a.vp[i] - a.vp[j];
+        const double         r2    = xij.norm_square();
+        const double         f_old = a.pf[k];
+        const double         f     = spring_factor_step(a, k, i, j, ki, kj, r2, nn);
+        a.pch[k]                   = f != f_old;
+        a.pf[k]                    = f;
+        if (f > 0.)
+          {
+            const double   F = a.pF[k];
+            Tensor<1, dim> fa; // numerical (artificial) part
+            if (F != 0.)
+              {
+                fo = a.Pp[i] * a.wp[a.si[k]] - a.Pp[j] * a.wp[a.sj[k]];
+                // Free-slave pair: the power of the slave's stress on its
+                // velocity difference to the free particle, which no
+                // internal energy holds (see slave_stress_work()).
+                if (kj == slave_kind)
+                  ps += (a.Pp[j] * a.wp[a.sj[k]]) * vij;
+                else if (ki == slave_kind)
+                  ps -= (a.Pp[i] * a.wp[a.si[k]]) * vij;
+                add_artificial_force(a, k, i, j, f, F, xij, vij, r2, h2, fa);
+              }
+            if (a.phg[k] != 0. && r2 > 0.)
+              add_hourglass_force(a, k, i, j, f, xij, vij, r2, fa, ph);
+            fo += fa;
+            pv -= fa * vij;
+          }
+        else
+          broken_spring_contact(a, k, i, j, xij, r2, fo, pc);
+        a.fout[k] = fo;
+      }
+    sums.visc[kb]  = pv;
+    sums.slw[kb]   = ps;
+    sums.cpot[kb]  = pc;
+    sums.hgw[kb]   = ph;
+    sums.n_new[kb] = nn;
+  }
+
+  // Spring damage from the particle damage (a wall particle's own damage
+  // does not count) and the new spring factor f of pair k (non-increasing);
+  // @p nn counts the springs that break now (pseudo-spring mode).
+  template <int dim>
+  double
+  SPHSolver<dim>::spring_factor_step(const PairArrays   &a,
+                                     const std::size_t   k,
+                                     const std::uint32_t i,
+                                     const std::uint32_t j,
+                                     const unsigned char ki,
+                                     const unsigned char kj,
+                                     const double        r2,
+                                     std::uint32_t      &nn) const
+  {
+    const unsigned char fixed_kind = static_cast<unsigned char>(Kind::fixed);
+    // A particle that failed completely (D >= 1) cannot hold a spring,
+    // whatever the rule: with the mean rule it would otherwise stay tied to
+    // intact neighbours while the material no longer limits its
+    // deformation.
+    const double Di = a.Dp[i], Dj = a.Dp[j];
+    double       D = ki == fixed_kind                          ? Dj :
+                     kj == fixed_kind                          ? Di :
+                     params.spring_damage == SpringDamage::max ? std::max(Di, Dj) :
+                                                                 0.5 * (Di + Dj);
+    if ((ki != fixed_kind && Di >= 1.) || (kj != fixed_kind && Dj >= 1.))
+      D = std::max(D, params.critical_damage);
+    const double f_old = a.pf[k];
+    double       f     = f_old;
+    if (params.neighbours == Neighbours::pseudo_spring)
+      {
+        a.pdam[k] = std::max(a.pdam[k], D);
+        if (f_old > 0.)
+          {
+            f = spring_factor_law(a.pdam[k], f_old);
+            // A spring whose particles have moved apart beyond the kernel
+            // support carries no force (W and its gradient are zero there):
+            // the material between them has separated. It breaks for good,
+            // as at critical damage; otherwise it would pull again when the
+            // two came back within 2h (a crack that heals) and its
+            // hourglass term would act at any range.
+            if (r2 >= kernel.support() * kernel.support())
+              f = 0.;
+            nn += (f == 0.);
+          }
+      }
+    else
+      {
+        a.pdam[k] = D;
+        f         = spring_factor_law(D, 1.);
+      }
+    return f;
+  }
+
+  // Artificial stress and Monaghan's artificial viscosity of an intact
+  // pair (F != 0), added to its numerical force @p fa.
+  template <int dim>
+  void
+  SPHSolver<dim>::add_artificial_force(const PairArrays     &a,
+                                       const std::size_t     k,
+                                       const std::uint32_t   i,
+                                       const std::uint32_t   j,
+                                       const double          f,
+                                       const double          F,
+                                       const Tensor<1, dim> &xij,
+                                       const Tensor<1, dim> &vij,
+                                       const double          r2,
+                                       const double          h2,
+                                       Tensor<1, dim>       &fa) const
+  {
+    const bool   as_on = params.artificial_stress;
+    const double vx    = vij * xij;
+    if (vx < 0. || as_on)
+      {
+        const double         mm = ks * a.mp[i] * a.mp[j];
+        const Tensor<1, dim> g  = F * xij;
+        if (as_on)
+          {
+            const double phi = std::pow(pair_W[k] / w_dx, params.artificial_stress_exponent);
+            fa += (f * mm * phi) * ((R[i] + R[j]) * g);
+          }
+        if (vx < 0.)
+          {
+            // one division for mu = h vx / (r2 + h2) and 1 / rbar
+            const double cbar = 0.5 * (a.cp[i] + a.cp[j]);
+            const double rbar = 0.5 * (a.rp[i] + a.rp[j]);
+            const double q    = r2 + h2;
+            const double inv  = 1. / (q * rbar);
+            const double mu   = h * vx * rbar * inv;
+            const double Pi   = (-params.alpha * cbar * mu + params.beta * mu * mu) * q * inv;
+            fa -= (f * mm * Pi) * g;
+          }
+      }
+  }
+
+  // Hourglass control of an intact pair: gamma = F_bar X_ji - x_ji, its
+  // projection on the pair delta = gamma . x_ji / r (limited to 0.1 r),
+  // force k delta along x_ij on i, added to @p fa; @p ph its power.
+  template <int dim>
+  void
+  SPHSolver<dim>::add_hourglass_force(const PairArrays     &a,
+                                      const std::size_t     k,
+                                      const std::uint32_t   i,
+                                      const std::uint32_t   j,
+                                      const double          f,
+                                      const Tensor<1, dim> &xij,
+                                      const Tensor<1, dim> &vij,
+                                      const double          r2,
+                                      Tensor<1, dim>       &fa,
+                                      double               &ph) const
+  {
+    const Tensor<1, dim> gamma = (0.5 * (a.Fp[i] + a.Fp[j])) * a.X0p[k] + xij;
+    const double         gx    = std::clamp(gamma * xij, -hg_limit * r2, hg_limit * r2);
+    const double         sD    = std::min(a.hgs[i], a.hgs[j]);
+    const Tensor<1, dim> fh    = (-f * sD * a.phg[k] * gx / r2) * xij;
+    fa += fh;
+    ph -= fh * vij;
+  }
+
+  // Broken spring: compression-only contact at the current size of the two
+  // particles, never farther than where the spring broke (a spring that
+  // breaks in a compressed zone must not fire its particles apart). The
+  // force goes to @p fo, the penalty potential to @p pc.
+  template <int dim>
+  void
+  SPHSolver<dim>::broken_spring_contact(const PairArrays     &a,
+                                        const std::size_t     k,
+                                        const std::uint32_t   i,
+                                        const std::uint32_t   j,
+                                        const Tensor<1, dim> &xij,
+                                        const double          r2,
+                                        Tensor<1, dim>       &fo,
+                                        double               &pc) const
+  {
+    const double kc = contact_k;
+    if (a.pch[k])
+      a.rbreak[k] = std::sqrt(r2);
+    const double d = std::min(0.5 * contact_distance * (a.sz[i] + a.sz[j]), a.rbreak[k]);
+    if (r2 < d * d)
+      {
+        const double r  = std::sqrt(r2);
+        const double dl = d - r;
+        if (r > 0.)
+          fo = (kc * dl / r) * xij;
+        pc += 0.5 * kc * dl * dl;
+      }
+  }
+
+  // (4) Contact candidates (non-spring pairs within dx): compression-only.
+  template <int dim>
+  void
+  SPHSolver<dim>::compute_candidate_contact(StepSums &sums)
+  {
+    const double      dc = contact_distance, kc = contact_k;
+    const std::size_t ncb = ThreadPool::n_blocks(cand_i.size(), block_size);
+    sums.cand_cpot.assign(ncb, 0.);
     team.for_blocks(
       cand_i.size(), block_size,
       [&](std::size_t kb, std::size_t b, std::size_t e) {
@@ -1522,17 +1874,23 @@ namespace hybeam
               }
             cand_force[k] = fo;
           }
-        cpot2[kb] = pc;
+        sums.cand_cpot[kb] = pc;
       },
       cheap_per_thread);
+  }
 
-    // (5) Per particle: gather the pair forces, check for faults. A free
-    // particle without intact springs (debris) that leaves the domain
-    // bounds is removed: it becomes fixed at rest, its kinetic and internal
-    // energy go to "eroded". Anything else outside the bounds is a fault.
+  // (5) Per particle: gather the pair forces, check for faults. A free
+  // particle without intact springs (debris) that leaves the domain bounds
+  // is removed: it becomes fixed at rest, its kinetic and internal energy go
+  // to "eroded". Anything else outside the bounds is a fault.
+  template <int dim>
+  void
+  SPHSolver<dim>::gather_forces()
+  {
+    const std::size_t                  nb = ThreadPool::n_blocks(n_particles(), block_size);
     std::vector<std::array<double, 2>> eroded_block(nb, {{0., 0.}});
     std::vector<std::uint32_t>         n_lost_block(nb, 0);
-    team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
           Tensor<1, dim> fi;
@@ -1588,42 +1946,55 @@ namespace hybeam
           n_lost += n_lost_block[kb];
           x_at_build.clear(); // the lists skip fixed-fixed pairs: rebuild next step
         }
+  }
 
-    // (6) Striker contact (free particles; serial, in particle order: the
-    // striker accumulates its reaction). A particle is a disc (sphere) of
-    // radius dx/2: the penalty acts on its point nearest to the striker, so
-    // the striker touches the body at its face, as it does the FE nodes.
-    if (striker != nullptr && striker->enabled)
+  // (6) Striker contact (free particles; serial, in particle order: the
+  // striker accumulates its reaction). A particle is a disc (sphere) of
+  // radius dx/2: the penalty acts on its point nearest to the striker, so
+  // the striker touches the body at its face, as it does the FE nodes.
+  template <int dim>
+  void
+  SPHSolver<dim>::add_striker_contact(Striker *striker)
+  {
+    if (striker == nullptr || !striker->enabled)
+      return;
+    const double xs = striker->position[0], ys = striker->position[1], a = striker->half_width;
+    const double rc = 0.5 * contact_distance;
+    for (std::size_t i = 0; i < n_particles(); ++i)
       {
-        const double xs = striker->position[0], ys = striker->position[1], a = striker->half_width;
-        const double rc = 0.5 * contact_distance;
-        for (std::size_t i = 0; i < N; ++i)
-          {
-            if (kind(i) != Kind::free || x[i][1] <= ys - rc || std::abs(x[i][0] - xs) >= a + rc)
-              continue;
-            Tensor<1, 3> p, n;
-            for (unsigned int d = 0; d < dim; ++d)
-              p[d] = x[i][d];
-            if (striker->signed_distance(p, n) >= rc)
-              continue;
-            const Tensor<1, 3> fs = striker->contact_force(p - rc * n, m[i]);
-            for (unsigned int d = 0; d < dim; ++d)
-              f_total[i][d] += fs[d];
-          }
+        if (kind(i) != Kind::free || x[i][1] <= ys - rc || std::abs(x[i][0] - xs) >= a + rc)
+          continue;
+        Tensor<1, 3> p, n;
+        for (unsigned int d = 0; d < dim; ++d)
+          p[d] = x[i][d];
+        if (striker->signed_distance(p, n) >= rc)
+          continue;
+        const Tensor<1, 3> fs = striker->contact_force(p - rc * n, m[i]);
+        for (unsigned int d = 0; d < dim; ++d)
+          f_total[i][d] += fs[d];
       }
+  }
 
-    // (7) Bookkeeping: numerical and external work, contact potential, breaks.
-    double pv = 0., pc = 0.;
-    for (const double d : visc)
+  // (7) Bookkeeping: numerical and external work, contact potential,
+  // breaks, the first fault of the blocks.
+  template <int dim>
+  void
+  SPHSolver<dim>::update_bookkeeping(const double dt, const StepSums &sums)
+  {
+    const std::size_t N  = n_particles();
+    const std::size_t P  = pair_i.size();
+    const std::size_t nb = ThreadPool::n_blocks(N, block_size);
+    double            pv = 0., pc = 0.;
+    for (const double d : sums.visc)
       pv += d;
-    for (const double d : cpot)
+    for (const double d : sums.cpot)
       pc += d;
-    for (const double d : cpot2)
+    for (const double d : sums.cand_cpot)
       pc += d;
     viscous_work += dt * pv;
-    for (const double d : slw)
+    for (const double d : sums.slw)
       slave_work += dt * d;
-    for (const double d : hgw)
+    for (const double d : sums.hgw)
       hourglass_work_total += dt * d;
     contact_potential = pc;
     if (geometry.velocity_patch.enabled)
@@ -1642,9 +2013,9 @@ namespace hybeam
         for (const double d : pw)
           external_work += dt * d;
       }
-    if (pseudo)
-      for (std::size_t kb = 0; kb < npb; ++kb)
-        if (n_new[kb] > 0)
+    if (params.neighbours == Neighbours::pseudo_spring)
+      for (std::size_t kb = 0; kb < sums.n_new.size(); ++kb)
+        if (sums.n_new[kb] > 0)
           for (std::size_t k = kb * block_size; k < std::min(P, (kb + 1) * block_size); ++k)
             if (pair_changed[k] && pair_f[k] == 0.)
               {
@@ -1660,7 +2031,6 @@ namespace hybeam
           fault_message = msg;
           break;
         }
-    forces_computed = true;
   }
 
   template <int dim>

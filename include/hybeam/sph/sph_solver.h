@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <iosfwd>
 #include <memory>
@@ -471,14 +472,122 @@ namespace hybeam
     }
 
   private:
+    // setup(), in this order.
+    struct Lattice;
+    Lattice
+    make_lattice();
+    void
+    set_discretisation_constants();
+    void
+    fill_lattice(const std::vector<std::array<double, 4>> &regions, Lattice &lattice);
+    bool
+    in_velocity_patch(const dealii::Tensor<1, dim> &p) const;
+    void
+    init_particle_fields(double mass);
+    void
+    build_spring_network(const Lattice &lattice);
+    void
+    reset_bookkeeping();
+
     void
     build_incidence();
     void
     build_partners();
-    void
-    rebuild_neighbour_lists();
+
+    // Neighbour lists: full-support pairs or contact candidates.
+    struct CellList;
     bool
     needs_rebuild() const;
+    void
+    rebuild_neighbour_lists();
+    CellList
+    make_cell_list(double Rc) const;
+    bool
+    wanted_in_list(std::size_t i, std::size_t j, double R2) const;
+    void
+    find_close_pairs(double                      Rc,
+                     std::vector<std::uint32_t> &li,
+                     std::vector<std::uint32_t> &lj) const;
+    void
+    build_candidate_incidence();
+
+    // The phases of compute_forces, in this order (1)-(7), and the
+    // per-particle and per-pair steps of (2) and (3).
+    struct StepSums;
+    struct MaterialBatch;
+    struct PairArrays;
+    struct ParticleConstants;
+    void
+    evaluate_kernels();
+    void
+    update_particles(double dt);
+    void
+    density_fault(std::size_t kb, std::size_t i);
+    void
+    queue_material_update(const ParticleConstants      &consts,
+                          std::size_t                   kb,
+                          std::size_t                   i,
+                          double                        dt,
+                          const dealii::Tensor<2, dim> &L,
+                          MaterialBatch                &batch);
+    void
+    particle_force_terms(const ParticleConstants &consts, std::size_t b, std::size_t e);
+    void
+    material_fault(std::size_t kb, std::size_t i, const std::exception &ex);
+    void
+    compute_pair_forces(StepSums &sums);
+    void
+    pair_forces_block(std::size_t kb, std::size_t b, std::size_t e, double h2, StepSums &sums);
+    __attribute__((always_inline)) inline double
+    spring_factor_step(const PairArrays &a,
+                       std::size_t       k,
+                       std::uint32_t     i,
+                       std::uint32_t     j,
+                       unsigned char     ki,
+                       unsigned char     kj,
+                       double            r2,
+                       std::uint32_t    &nn) const;
+    __attribute__((always_inline)) inline void
+    add_artificial_force(const PairArrays             &a,
+                         std::size_t                   k,
+                         std::uint32_t                 i,
+                         std::uint32_t                 j,
+                         double                        f,
+                         double                        F,
+                         const dealii::Tensor<1, dim> &xij,
+                         const dealii::Tensor<1, dim> &vij,
+                         double                        r2,
+                         double                        h2,
+                         dealii::Tensor<1, dim>       &fa) const;
+    __attribute__((always_inline)) inline void
+    add_hourglass_force(const PairArrays             &a,
+                        std::size_t                   k,
+                        std::uint32_t                 i,
+                        std::uint32_t                 j,
+                        double                        f,
+                        const dealii::Tensor<1, dim> &xij,
+                        const dealii::Tensor<1, dim> &vij,
+                        double                        r2,
+                        dealii::Tensor<1, dim>       &fa,
+                        double                       &ph) const;
+    __attribute__((always_inline)) inline void
+    broken_spring_contact(const PairArrays             &a,
+                          std::size_t                   k,
+                          std::uint32_t                 i,
+                          std::uint32_t                 j,
+                          const dealii::Tensor<1, dim> &xij,
+                          double                        r2,
+                          dealii::Tensor<1, dim>       &fo,
+                          double                       &pc) const;
+    void
+    compute_candidate_contact(StepSums &sums);
+    void
+    gather_forces();
+    void
+    add_striker_contact(Striker *striker);
+    void
+    update_bookkeeping(double dt, const StepSums &sums);
+
     void
     init_pair_arrays();
     bool
