@@ -278,22 +278,6 @@ namespace hybeam
       return s + ")";
     }
 
-    // Face particles: whether F is moderate (0.5 < J < 2, stretch ratio
-    // below 3) for the pushed-forward weights w = F^-T t_e, and then F^-T.
-    template <int dim>
-    bool
-    face_push_forward(const Tensor<2, dim> &Fd, Tensor<2, dim> &FinvT)
-    {
-      const double J = dealii::determinant(Fd);
-      if (!(J > 0.5 && J < 2.))
-        return false;
-      const Tensor<2, dim> Fi = dealii::invert(Fd);
-      // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
-      if (!(Fd.norm() * Fi.norm() < 3. * dim))
-        return false;
-      FinvT = dealii::transpose(Fi);
-      return true;
-    }
   } // namespace
 
   // =================================================================
@@ -1371,13 +1355,19 @@ namespace hybeam
   void
   SPHSolver<dim>::update_particles(const double dt)
   {
-    const ParticleConstants consts = {material.stress_state() == StressState::plane_stress,
-                                      params.gradient_correction,
-                                      params.correction_threshold,
-                                      1. / rho0,
-                                      c_ref / c_ratio_ref,
-                                      params.wall_stress};
-    team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
+    const std::size_t       N              = n_particles();
+    const ParticleConstants consts         = {material.stress_state() == StressState::plane_stress,
+                                              params.gradient_correction,
+                                              params.correction_threshold,
+                                              1. / rho0,
+                                              c_ref / c_ratio_ref,
+                                              params.wall_stress};
+    const auto              correction     = params.gradient_correction;
+    const double            thr            = params.correction_threshold;
+    const double            inv_rho0       = 1. / rho0;
+    const bool              walls_stressed = params.wall_stress;
+
+    team.for_blocks(N, block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       // The block's material updates are done together after the first
       // pass (Material::update_points: elastic-first and continued-flow
       // updates in SIMD lanes).
@@ -1416,11 +1406,26 @@ namespace hybeam
           // a crack tip or in heavy plastic flow the reference stencil no
           // longer describes the neighbourhood, and the updated-Lagrangian
           // weights take over.
+          bool           pushed = false;
           Tensor<2, dim> FinvT;
-          const bool     pushed = is_face[i] && face_push_forward(Fd, FinvT);
+          if (is_face[i])
+            {
+              const double J = dealii::determinant(Fd);
+              if (J > 0.5 && J < 2.)
+                {
+                  const Tensor<2, dim> Fi = dealii::invert(Fd);
+                  // ||F||_F ||F^-1||_F >= condition number; dim for F = I.
+                  if (Fd.norm() * Fi.norm() < 3. * dim)
+                    {
+                      FinvT  = dealii::transpose(Fi);
+                      pushed = true;
+                    }
+                }
+            }
+
           Tensor<2, dim> L;
           double         drho = 0.;
-          if (!pushed && consts.correction != GradientCorrection::none)
+          if (!pushed && correction != GradientCorrection::none)
             {
               // Corrected kernel gradient w_e = s_e C x_ij (s_e = f V_j
               // F_ij, C = B^-1). C is the same for all pairs of i, so one
@@ -1448,7 +1453,7 @@ namespace hybeam
                       }
                   inc_w[en] = -s * xji; // s x_ij; times C below
                 }
-              const Tensor<2, dim> C = correction_matrix(Bm, consts.thr);
+              const Tensor<2, dim> C = correction_matrix(Bm, thr);
               for (unsigned int a = 0; a < dim; ++a)
                 for (unsigned int c2 = 0; c2 < dim; ++c2)
                   {
@@ -1489,12 +1494,38 @@ namespace hybeam
             }
           Fdef[i] = Fd;
 
-          if (ki == Kind::free || (consts.walls_stressed && ki == Kind::fixed))
+          if (ki == Kind::free || (walls_stressed && ki == Kind::fixed))
             {
               rho_next[i] = rho[i] + dt * drho;
               if (!(rho_next[i] > 0.) || !std::isfinite(rho_next[i]))
                 density_fault(kb, i);
-              queue_material_update(consts, kb, i, dt, L, batch);
+              if constexpr (dim == 2)
+                {
+                  const unsigned int nu = batch.n;
+                  batch.L[0][nu]        = L[0][0];
+                  batch.L[1][nu]        = L[0][1];
+                  batch.L[2][nu]        = L[1][0];
+                  batch.L[3][nu]        = L[1][1];
+                  batch.rr[nu]          = rho_next[i] * inv_rho0;
+                  batch.state[nu]       = &states[i];
+                  batch.index[nu]       = static_cast<std::uint32_t>(i);
+                  ++batch.n;
+                }
+              else
+                {
+                  Tensor<2, 3> L3;
+                  for (unsigned int a = 0; a < dim; ++a)
+                    for (unsigned int c2 = 0; c2 < dim; ++c2)
+                      L3[a][c2] = L[a][c2];
+                  try
+                    {
+                      material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
+                    }
+                  catch (const std::exception &ex)
+                    {
+                      material_fault(kb, i, ex);
+                    }
+                }
             }
           else
             rho_next[i] = rho[i];
@@ -1509,6 +1540,7 @@ namespace hybeam
           material.update_points(batch.n, batch.L[0], batch.L[1], batch.L[2], batch.L[3], dt,
                                  batch.rr, batch.state, &on_error);
         }
+
       particle_force_terms(consts, b, e);
     });
     rho.swap(rho_next);
@@ -1528,50 +1560,6 @@ namespace hybeam
                          point_text(X[i]), ") has density ", rho_next[i],
                          " kg/m^3 at t = ", current_time, " s.");
     rho_next[i] = rho[i];
-  }
-
-  // The material update of particle i with the velocity gradient L over dt:
-  // queued in @p batch in 2D (Material::update_points after the block's
-  // gradient pass), at once in 3D.
-  template <int dim>
-  void
-  SPHSolver<dim>::queue_material_update(const ParticleConstants &consts,
-                                        const std::size_t        kb,
-                                        const std::size_t        i,
-                                        const double             dt,
-                                        const Tensor<2, dim>    &L,
-                                        MaterialBatch           &batch)
-  {
-    const double inv_rho0 = consts.inv_rho0;
-    if constexpr (dim == 2)
-      {
-        const unsigned int nu = batch.n;
-        batch.L[0][nu]        = L[0][0];
-        batch.L[1][nu]        = L[0][1];
-        batch.L[2][nu]        = L[1][0];
-        batch.L[3][nu]        = L[1][1];
-        batch.rr[nu]          = rho_next[i] * inv_rho0;
-        batch.state[nu]       = &states[i];
-        batch.index[nu]       = static_cast<std::uint32_t>(i);
-        ++batch.n;
-        (void)kb;
-        (void)dt;
-      }
-    else
-      {
-        Tensor<2, 3> L3;
-        for (unsigned int a = 0; a < dim; ++a)
-          for (unsigned int c2 = 0; c2 < dim; ++c2)
-            L3[a][c2] = L[a][c2];
-        try
-          {
-            material.update(L3, dt, rho_next[i] * inv_rho0, states[i]);
-          }
-        catch (const std::exception &ex)
-          {
-            material_fault(kb, i, ex);
-          }
-      }
   }
 
   // After the material update of the particles b..e-1: the stress terms of

@@ -524,13 +524,6 @@ namespace hybeam
     void
     density_fault(std::size_t kb, std::size_t i);
     void
-    queue_material_update(const ParticleConstants      &consts,
-                          std::size_t                   kb,
-                          std::size_t                   i,
-                          double                        dt,
-                          const dealii::Tensor<2, dim> &L,
-                          MaterialBatch                &batch);
-    void
     particle_force_terms(const ParticleConstants &consts, std::size_t b, std::size_t e);
     void
     material_fault(std::size_t kb, std::size_t i, const std::exception &ex);
