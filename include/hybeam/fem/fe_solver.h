@@ -316,14 +316,10 @@ namespace hybeam
                     const Vector &v_in,
                     Vector       &f_out,
                     bool          linear_elastic);
+    /// The element loop of internal_forces() for elements of n_nodes nodes
+    /// and n_qp quadrature points (fem/element_loop.cc).
     template <unsigned int n_nodes, unsigned int n_qp>
-    void
-    internal_forces_nn(double        dt,
-                       bool          update_state,
-                       const Vector &u_in,
-                       const Vector &v_in,
-                       Vector       &f_out,
-                       bool          linear_elastic);
+    class ElementLoop;
 
     MPI_Comm                                          comm;
     Parameters                                        params;
