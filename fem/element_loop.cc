@@ -139,7 +139,12 @@ namespace hybeam
       const std::size_t n_cells  = s.cells.size();
       const std::size_t n_groups = (n_cells + GC - 1) / GC;
       s.team.parallel_for(n_groups, [&](const std::size_t g_begin, const std::size_t g_end) {
-        Scratch scratch;
+        alignas(64) double ue[GC][n_dofs], ve[GC][n_dofs];
+        alignas(64) double Gu[GC][dim][dim][QS], Gv[GC][dim][dim][QS];
+        alignas(64) double Fi[GC][dim][dim][QS], Lq[GC][dim][dim][QS];
+        alignas(64) double Jq[GC][QS] = {}, Jmq[GC][QS] = {}; // {}: set in (A) before use
+        bool               batched[GC] = {};
+        const Scratch      scratch{ue, ve, Gu, Gv, Fi, Lq, Jq, Jmq, batched};
         for (std::size_t g = g_begin; g < g_end; ++g)
           cell_group(g * GC, std::min<std::size_t>(g * GC + GC, n_cells), scratch);
       });
@@ -147,18 +152,23 @@ namespace hybeam
     }
 
   private:
-    /// Work arrays of one group of cells (one per thread): nodal values,
-    /// then per point (q innermost: SIMD lanes) the displacement and
-    /// velocity gradients Gu, Gv, adj F, L, J and J of the midpoint F_m;
-    /// the weighted Kirchhoff-like stress Sw and first Piola stress Pw of
-    /// the cell in (C).
+    /// The work arrays of one group of cells (one set per thread), by
+    /// reference: nodal values, then per point (q innermost: SIMD lanes) the
+    /// displacement and velocity gradients Gu, Gv, adj F, L, J and J of the
+    /// midpoint F_m. The arrays themselves are separate locals of the
+    /// thread's loop in run(): held in one struct instead, BM_Q2_impact of
+    /// bench_fem ran about 3% slower.
     struct Scratch
     {
-      alignas(64) double ue[GC][n_dofs], ve[GC][n_dofs];
-      alignas(64) double Gu[GC][dim][dim][QS], Gv[GC][dim][dim][QS], Pw[dim][dim][QS];
-      alignas(64) double Fi[GC][dim][dim][QS], Lq[GC][dim][dim][QS], Sw[dim][dim][QS];
-      alignas(64) double Jq[GC][QS] = {}, Jmq[GC][QS] = {}; // {}: set in (A) before use
-      bool batched[GC] = {};                                ///< material updated in (B)
+      double (&ue)[GC][n_dofs];
+      double (&ve)[GC][n_dofs];
+      double (&Gu)[GC][dim][dim][QS];
+      double (&Gv)[GC][dim][dim][QS];
+      double (&Fi)[GC][dim][dim][QS];
+      double (&Lq)[GC][dim][dim][QS];
+      double (&Jq)[GC][QS];
+      double (&Jmq)[GC][QS];
+      bool (&batched)[GC]; ///< material updated in (B)
     };
 
     /// Sums over the points of a cell, from point_stresses().
@@ -187,21 +197,30 @@ namespace hybeam
     /// (B) the material update of all their points, (C) the stresses and
     /// nodal forces of each.
     [[gnu::always_inline]] void
-    cell_group(const std::size_t c_first, const std::size_t c_last, Scratch &sc)
+    cell_group(const std::size_t c_first, const std::size_t c_last, const Scratch &sc)
     {
       for (std::size_t c = c_first; c < c_last; ++c)
-        cell_kinematics(c, c - c_first, sc);
+        cell_kinematics(c, slot_of(c, c_first), sc);
       if constexpr (dim == 2)
         if (update_state && !linear_elastic)
           update_group_materials(c_first, c_last, sc);
       for (std::size_t c = c_first; c < c_last; ++c)
-        cell_forces(c, c - c_first, sc);
+        cell_forces(c, slot_of(c, c_first), sc);
+    }
+
+    /// The slot of cell c in the work arrays of its group: 0 at compile
+    /// time for groups of one cell (which keeps the arrays of a cell of
+    /// four points in registers: full Q1 in bench_fem 9% faster).
+    static unsigned int
+    slot_of(const std::size_t c, const std::size_t c_first)
+    {
+      return GC == 1 ? 0u : static_cast<unsigned int>(c - c_first);
     }
 
     /// (A) Nodal values, the current element length (for the time step),
     /// the gradients of u and v and the point kinematics of cell c.
     [[gnu::always_inline]] void
-    cell_kinematics(const std::size_t c, const unsigned int slot, Scratch &sc)
+    cell_kinematics(const std::size_t c, const unsigned int slot, const Scratch &sc)
     {
       sc.batched[slot] = false;
       CellData   &cd   = s.cells[c];
@@ -392,7 +411,7 @@ namespace hybeam
     /// run in SIMD lanes), for each cell whose points all have J > 0; the
     /// other cells go point by point in point_stresses().
     [[gnu::always_inline]] void
-    update_group_materials(const std::size_t c_first, const std::size_t c_last, Scratch &sc)
+    update_group_materials(const std::size_t c_first, const std::size_t c_last, const Scratch &sc)
     {
       constexpr unsigned int NB = GC * n_qp;
       alignas(64) double     b00[NB], b01[NB], b10[NB], b11[NB], brr[NB];
@@ -402,7 +421,7 @@ namespace hybeam
           unsigned int nb = 0;
           for (std::size_t c = c_first; c < c_last; ++c)
             {
-              const unsigned int slot = c - c_first;
+              const unsigned int slot = slot_of(c, c_first);
               if (s.cells[c].eroded || (s.cell_is_jaw[c] ? 1u : 0u) != jaw)
                 continue;
               bool valid = true;
@@ -429,20 +448,23 @@ namespace hybeam
     /// (C) The stresses and nodal forces of cell c (into its slot of
     /// cell_force), its energies, erosion and fault flags.
     [[gnu::always_inline]] void
-    cell_forces(const std::size_t c, const unsigned int slot, Scratch &sc)
+    cell_forces(const std::size_t c, const unsigned int slot, const Scratch &sc)
     {
       CellResult &res = s.cell_result[c];
       if (s.cells[c].eroded)
         return;
       double       *fe_loc = &s.cell_force[c * n_dofs];
       const double *gN     = &s.grad_N[c * n_dofs * QS];
-      PointSums     sums;
+      // The weighted Kirchhoff-like stress Sw and first Piola stress Pw at
+      // the points (q innermost: SIMD lanes).
+      alignas(64) double Pw[dim][dim][QS], Sw[dim][dim][QS];
+      PointSums          sums;
       if (linear_elastic)
-        linear_elastic_stress(sc.Gu[slot], &s.JxW[c * n_qp], sc.Pw);
+        linear_elastic_stress(sc.Gu[slot], &s.JxW[c * n_qp], Pw);
       else
         {
-          sums = point_stresses(c, slot, sc, res);
-          first_piola(sc.Sw, sc.Fi[slot], sc.Pw);
+          sums = point_stresses(c, slot, sc, res, Sw);
+          first_piola(Sw, sc.Fi[slot], Pw);
         }
       double Q_hg[2] = {0., 0.};
       if constexpr (one_point_q1)
@@ -456,7 +478,7 @@ namespace hybeam
       if (sums.erode && update_state)
         return; // no forces; the assembly erodes it
 
-      nodal_forces(sc.Pw, gN, fe_loc);
+      nodal_forces(Pw, gN, fe_loc);
       if constexpr (one_point_q1)
         if (s.one_point_hourglass)
           for (unsigned int n = 0; n < 4; ++n)
@@ -491,7 +513,11 @@ namespace hybeam
     /// w J3 sigma with the bulk viscosity in compression into the lanes of
     /// Sw. Stops at the first point that erodes the cell.
     [[gnu::always_inline]] PointSums
-    point_stresses(const std::size_t c, const unsigned int slot, Scratch &sc, CellResult &res)
+    point_stresses(const std::size_t  c,
+                   const unsigned int slot,
+                   const Scratch     &sc,
+                   CellResult        &res,
+                   double (&Sw)[dim][dim][QS])
     {
       PointSums       sums;
       CellData       &cd        = s.cells[c];
@@ -503,7 +529,7 @@ namespace hybeam
       for (unsigned int i = 0; i < dim; ++i)
         for (unsigned int j = 0; j < dim; ++j)
           for (unsigned int q = 0; q < QS; ++q)
-            sc.Sw[i][j][q] = 0.;
+            Sw[i][j][q] = 0.;
       for (unsigned int q = 0; q < n_qp; ++q)
         {
           const double        w  = wq[q];
@@ -557,7 +583,7 @@ namespace hybeam
           const double J3w = st.thickness_stretch * w;
           for (unsigned int i = 0; i < dim; ++i)
             for (unsigned int j = 0; j < dim; ++j)
-              sc.Sw[i][j][q] = J3w * sigma[i][j];
+              Sw[i][j][q] = J3w * sigma[i][j];
           sums.internal += st.w_int * w;
           sums.plastic += st.w_p * w;
         }
