@@ -157,7 +157,7 @@ namespace hybeam
     /// displacement and velocity gradients Gu, Gv, adj F, L, J and J of the
     /// midpoint F_m. The arrays themselves are separate locals of the
     /// thread's loop in run(): held in one struct instead, BM_Q2_impact of
-    /// bench_fem ran about 3% slower.
+    /// bench_fem ran 3 to 5% slower.
     struct Scratch
     {
       double (&ue)[GC][n_dofs];
