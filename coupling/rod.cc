@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 namespace hybeam
 {
@@ -20,7 +21,16 @@ namespace hybeam
       double r_face     = 0.; ///< largest distance from the axis on the impact face
       double eps_p      = 0.;
       double eps_p_cell = 0.; ///< largest cell average
-      double T          = 0.;
+      /// reference level (rounded) -> (sum of current y, count, largest r)
+      std::map<long, std::array<double, 3>> levels;
+
+      void
+      add_hull_point(const double y_ref, const double y, const double r, const double unit)
+      {
+        auto &l = levels[std::lround(y_ref / unit)];
+        l[0] += y, l[1] += 1., l[2] = std::max(l[2], r);
+      }
+      double T = 0.;
 
       void
       add_point(const double y, const double r, const bool on_face)
@@ -64,7 +74,10 @@ namespace hybeam
                 double      x[3] = {0., 0., R};
                 for (unsigned int d = 0; d < dim; ++d)
                   x[d] = X[d] + u.local_element(dofs[n * dim + d]);
-                e.add_point(x[1], std::hypot(x[0], x[2] - R), X[1] >= L - tol);
+                const double r = std::hypot(x[0], x[2] - R);
+                e.add_point(x[1], r, X[1] >= L - tol);
+                if (std::abs(std::hypot(X[0], dim == 3 ? X[dim - 1] - R : 0.) - R) < 1e-6 * R)
+                  e.add_hull_point(X[1], x[1], r, 1e-6 * L);
               }
             double sum = 0.;
             for (const auto &s : fe.cell_data()[c].states)
@@ -78,13 +91,22 @@ namespace hybeam
         const auto &sph = *model.sph;
         pad             = 0.5 * sph.lattice_spacing(1);
         double y_top    = std::numeric_limits<double>::lowest();
+        double r_out    = 0.; // the outermost ring of the lattice
         for (std::size_t i = 0; i < sph.n_particles(); ++i)
-          y_top = std::max(y_top, sph.reference_position(i)[1]);
+          {
+            const auto X = sph.reference_position(i);
+            y_top        = std::max(y_top, X[1]);
+            r_out        = std::max(r_out, std::hypot(X[0], dim == 3 ? X[dim - 1] - R : 0.));
+          }
         for (std::size_t i = 0; i < sph.n_particles(); ++i)
           {
             const auto   p = sph.position(i);
             const double z = dim == 3 ? p[dim - 1] : R;
-            e.add_point(p[1], std::hypot(p[0], z - R), sph.reference_position(i)[1] >= y_top - tol);
+            const auto   X = sph.reference_position(i);
+            const double r = std::hypot(p[0], z - R);
+            e.add_point(p[1], r, X[1] >= y_top - tol);
+            if (std::hypot(X[0], dim == 3 ? X[dim - 1] - R : 0.) > r_out - pad)
+              e.add_hull_point(X[1], p[1], r + pad, 1e-3 * pad);
             e.add_state(sph.state(i));
             e.eps_p_cell = std::max(e.eps_p_cell, sph.state(i).eps_p);
           }
@@ -96,6 +118,17 @@ namespace hybeam
     s.max_plastic_strain      = dealii::Utilities::MPI::max(e.eps_p, comm);
     s.max_temperature         = dealii::Utilities::MPI::max(e.T, comm);
     s.max_cell_plastic_strain = dealii::Utilities::MPI::max(e.eps_p_cell, comm);
+    // The levels of every rank, merged on all (a rank holds some levels).
+    std::vector<std::pair<long, std::array<double, 3>>> mine(e.levels.begin(), e.levels.end());
+    std::map<long, std::array<double, 3>>               all;
+    for (const auto &part : dealii::Utilities::MPI::all_gather(comm, mine))
+      for (const auto &[k, l] : part)
+        {
+          auto &a = all[k];
+          a[0] += l[0], a[1] += l[1], a[2] = std::max(a[2], l[2]);
+        }
+    for (const auto &[k, l] : all)
+      s.profile.push_back({{l[0] / l[1], l[2]}});
     return s;
   }
 
@@ -108,6 +141,10 @@ namespace hybeam
     j["max_plastic_strain"]      = json_number(shape.max_plastic_strain);
     j["max_cell_plastic_strain"] = json_number(shape.max_cell_plastic_strain);
     j["max_temperature"]         = json_number(shape.max_temperature);
+    Json profile                 = Json::array();
+    for (const auto &p : shape.profile)
+      profile.push_back({json_number(p[0]), json_number(p[1])});
+    j["profile"] = profile;
     return j;
   }
 

@@ -71,6 +71,13 @@ add_test(NAME format.clang_format
          COMMAND ${BASH} ${CMAKE_CURRENT_SOURCE_DIR}/format/check_format.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(format.clang_format PROPERTIES LABELS unit)
 
+# No function in core/, fem/, sph/, coupling/ is longer than 150 lines
+# (label unit: CI runs it).
+add_test(NAME format.function_length
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/format/function_length.py
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(format.function_length PROPERTIES LABELS unit)
+
 # Every case file in cases/ parses (and passes the case checks).
 file(GLOB _case_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cases/*/*.prm)
 foreach(_case ${_case_files})

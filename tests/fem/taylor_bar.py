@@ -12,7 +12,7 @@ length within 1%, impact-face diameter within 3%, the largest cell-average
 plastic strain (what a one-point element reports) within 10% of the
 Abaqus 3D figures; the initial kinetic energy within 0.5% of that of the
 round rod, rho pi R0^2 L0 v^2 / 2 (the mesh follows the hull); energy
-balance error below 1%."""
+balance error below 1%; the outline's far-end radius within 1% of R0."""
 import math
 import sys, os
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "lib"))
@@ -27,6 +27,13 @@ close(rod["impact_face_diameter"], 11.22e-3, 0.03, "impact-face diameter [m]", s
 close(rod["max_cell_plastic_strain"], 1.84, 0.10, "peak plastic strain (cell average)", src)
 print(f"(peak at a quadrature point {rod['max_plastic_strain']:.3f}, "
       f"peak temperature {rod['max_temperature']:.0f} K)")
+# The outline (summary.json rod/profile): the far end of the rod stays
+# elastic, so its radius is R0 within 1%; the rim of the impact face is on
+# the hull, so twice the profile's largest radius is the face diameter.
+prof = rod["profile"]
+close(prof[0][1], 3.2e-3, 0.01, "radius of the far end [m]", "R0 (elastic tail)")
+close(2 * max(p[1] for p in prof), rod["impact_face_diameter"], 1e-9,
+      "twice the profile's largest radius [m]", "the impact-face diameter")
 h = history(folder)
 ke0 = 0.5 * 7830 * math.pi * 3.2e-3 ** 2 * 32.4e-3 * 287 ** 2
 close(h["input"][0], ke0, 0.005, "initial kinetic energy [J]", "rho pi R0^2 L0 v^2 / 2")

@@ -2,6 +2,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <array>
+#include <vector>
 namespace hybeam
 {
   template <int dim>
@@ -27,6 +29,11 @@ namespace hybeam
     double max_plastic_strain      = 0.;
     double max_cell_plastic_strain = 0.;
     double max_temperature         = 0.; ///< [K]
+    /// The outline now: for each axial level of the reference mesh (or
+    /// lattice layer), the current axial position and the largest distance
+    /// from the axis of the points that started on the hull (the particles
+    /// of the outermost ring, with dx/2), ordered by reference position.
+    std::vector<std::array<double, 2>> profile; ///< (y, r) [m]
   };
 
   template <int dim>
