@@ -131,6 +131,27 @@ namespace hybeam
       return only_rect.in_notch(x, y);
     }
 
+    // Put (x, y) at depth @p d below the face of notch @p n, its
+    // coordinate along the face kept (the inverse of notch_frame's depth).
+    void
+    set_depth(const Geometry &g, const Notch &n, const double d, double &x, double &y)
+    {
+      switch (n.face)
+        {
+          case Notch::Face::bottom:
+            y = d;
+            break;
+          case Notch::Face::top:
+            y = g.height() - d;
+            break;
+          case Notch::Face::left:
+            x = g.x_min() + d;
+            break;
+          default:
+            x = g.x_max() - d;
+        }
+    }
+
     // The cells of a U notch's box are removed; the vertices left on its
     // walls and root within the root radius of a root corner move radially
     // onto the corner's circle (centre at |s| = w/2 - r, depth - r), so the
@@ -155,20 +176,11 @@ namespace hybeam
           const double len = std::hypot(sigma - a, d - b);
           const double s2  = n.position + side * (a + r * (sigma - a) / len);
           const double d2  = b + r * (d - b) / len;
-          switch (n.face)
-            {
-              case Notch::Face::bottom:
-                x = s2, y = d2;
-                break;
-              case Notch::Face::top:
-                x = s2, y = h - d2;
-                break;
-              case Notch::Face::left:
-                x = g.x_min() + d2, y = s2 + 0.5 * h;
-                break;
-              default:
-                x = g.x_max() - d2, y = s2 + 0.5 * h;
-            }
+          if (n.face == Notch::Face::bottom || n.face == Notch::Face::top)
+            x = s2;
+          else
+            y = s2 + 0.5 * h;
+          set_depth(g, n, d2, x, y);
         }
       return dealii::Point<2>(x, y);
     }
@@ -185,43 +197,15 @@ namespace hybeam
         {
           if (n.shape != Notch::Shape::v)
             continue;
-          const bool   across = n.face == Notch::Face::bottom || n.face == Notch::Face::top;
-          const double s      = across ? x : y - 0.5 * h;
+          const bool across   = n.face == Notch::Face::bottom || n.face == Notch::Face::top;
+          const auto [s, d]   = g.notch_frame(n, x, y);
           const double extent = across ? h : g.x_max() - g.x_min();
-          double       d;
-          switch (n.face)
-            {
-              case Notch::Face::bottom:
-                d = y;
-                break;
-              case Notch::Face::top:
-                d = h - y;
-                break;
-              case Notch::Face::left:
-                d = x - g.x_min();
-                break;
-              default:
-                d = g.x_max() - x;
-            }
-          const double band = std::min(extent, std::max(2. * n.depth, 0.5 * extent));
-          const double v    = Geometry::notch_depth_at(n, s);
+          const double band   = std::min(extent, std::max(2. * n.depth, 0.5 * extent));
+          const double v      = Geometry::notch_depth_at(n, s);
           if (v <= 0. || d >= band || d < -1e-12 * extent)
             continue;
           const double dn = v * (1. - d / band) + d;
-          switch (n.face)
-            {
-              case Notch::Face::bottom:
-                y = dn;
-                break;
-              case Notch::Face::top:
-                y = h - dn;
-                break;
-              case Notch::Face::left:
-                x = g.x_min() + dn;
-                break;
-              default:
-                x = g.x_max() - dn;
-            }
+          set_depth(g, n, dn, x, y);
         }
       return dealii::Point<2>(x, y);
     }
