@@ -88,20 +88,20 @@ namespace hybeam
     // where K is the notch shrunk by its root radius r and continued above
     // the face (a wedge with its apex at the root circle's centre for a V
     // notch, a strip of half-width w/2 - r ending at depth - r for U and
-    // rectangular ones). Used for the line-of-sight test of a segment.
+    // rectangular ones). Used for the line-of-sight test of a segment;
+    // @p v: rounded_v(n, n.radius()) for a V notch.
     double
-    notch_excess(const Notch &n, const double s, const double d)
+    notch_excess(const Notch &n, const RoundedV &v, const double s, const double d)
     {
       const double r     = n.radius();
       const double sigma = std::abs(s);
       double       dist;
       if (n.shape == Notch::Shape::v)
         {
-          const RoundedV v  = rounded_v(n, r);
-          const double   vs = sigma, vd = d - v.centre;        // from the apex of K
-          const double   normal = vs * v.cos_a + vd * v.sin_a; // out of the flank
-          const double   along  = vs * v.sin_a - vd * v.cos_a; // up the flank
-          dist                  = normal <= 0. ? 0. : (along >= 0. ? normal : std::hypot(vs, vd));
+          const double vs = sigma, vd = d - v.centre;        // from the apex of K
+          const double normal = vs * v.cos_a + vd * v.sin_a; // out of the flank
+          const double along  = vs * v.sin_a - vd * v.cos_a; // up the flank
+          dist                = normal <= 0. ? 0. : (along >= 0. ? normal : std::hypot(vs, vd));
         }
       else
         {
@@ -492,8 +492,9 @@ namespace hybeam
         // notch_excess is convex along the segment: golden-section search
         // for its minimum over the segment without its end points; the
         // segment touches the notch where that minimum is within eps of 0.
-        const auto excess = [&](const double t) {
-          return notch_excess(n, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
+        const RoundedV v      = rounded_v(n, n.radius());
+        const auto     excess = [&](const double t) {
+          return notch_excess(n, v, a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]));
         };
         const double g  = 0.5 * (std::sqrt(5.) - 1.);
         double       lo = t_end, hi = 1. - t_end;
