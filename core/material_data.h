@@ -51,6 +51,13 @@ namespace hybeam
     double W_c         = unset; ///< Cockcroft-Latham critical work [J/m^3]
     double sigma_crit  = unset; ///< critical principal stress [Pa]
     double strain_crit = unset; ///< critical principal strain [-]
+    /// Radius l of the nonlocal average of the damage driver [m]; 0: the
+    /// local indicator acts (docs/theory_material.md §6).
+    double nonlocal_length = 0.;
+    /// Cap of the local damage: 1 for the local indicator; with a nonlocal
+    /// average the local driver may exceed 1 in a band narrower than l (the
+    /// average is capped instead).
+    double damage_cap = 1.;
 
     /// Derived quantities, recomputed after every change of the constants.
     bool   linear_static  = true;  ///< n == 1: no pow() in sigma_s
@@ -82,6 +89,9 @@ namespace hybeam
     {
       G = E / (2. * (1. + nu));
       K = E / (3. * (1. - 2. * nu));
+      if (damage == DamageModel::none)
+        nonlocal_length = 0.;
+      damage_cap = nonlocal_length > 0. ? 1e6 : 1.;
       if (eos == EquationOfState::mie_gruneisen)
         {
           const double s1 = mg_S - 1.;

@@ -311,7 +311,10 @@ namespace hybeam
     o << s.time << ',' << s.strain << ',' << sigma[0][0] << ',' << sigma[1][1] << ',' << sigma[2][2]
       << ',' << sigma[0][1] << ',' << sigma[1][2] << ',' << sigma[0][2] << ','
       << von_mises(s.state.S) << ',' << s.state.p << ',' << s.state.eps_p << ','
-      << s.state.temperature << ',' << s.state.damage << ',' << s.state.w_p;
+      << s.state.temperature
+      << ','
+      // a uniform field: its nonlocal average is the local driver, capped
+      << std::min(1., s.state.damage) << ',' << s.state.w_p;
     return o.str();
   }
 

@@ -196,6 +196,14 @@ namespace hybeam
          "eps_crit of damage model = max principal strain: D = max(eps_1)/eps_crit "
          "(eps is the integrated, Jaumann-rotated rate of deformation).",
          Check::positive, &Data::strain_crit, unset},
+        {"damage", "nonlocal length", "m",
+         "Radius l of the nonlocal average of the damage driver over the reference configuration "
+         "(weight (1 - r^2/l^2)^2, the same l for particles and quadrature points; "
+         "docs/theory_material.md §6): the damage that breaks springs and erodes elements is "
+         "that average, so failure does not shrink into one particle spacing or one element. "
+         "Resolve it with at least two particle spacings or element lengths. 0: the local "
+         "indicator (failure then moves with the resolution).",
+         Check::nonnegative, &Data::nonlocal_length, 1e-3},
       };
       return list;
     }

@@ -859,11 +859,13 @@ namespace hybeam
         add_failed_points(evidence, broken, model.sph_params.dx);
         add_failed_points(evidence, separated, model.sph_params.dx);
       }
-    evidence.beam_bottom_y         = r.midspan_u[1];
-    const FailureReport  failure   = classify_failure(model.geometry, model.striker, evidence);
-    const double         hourglass = model.fe ? model.fe->hourglass_energy() : 0.; // collective
-    const NumericalWork  nw        = numerical_work(r);                            // collective
-    const ImpactEvidence impact    = impact_evidence(r);                           // collective
+    evidence.beam_bottom_y        = r.midspan_u[1];
+    const FailureReport failure   = classify_failure(model.geometry, model.striker, evidence);
+    const double        hourglass = model.fe ? model.fe->hourglass_energy() : 0.; // collective
+    const NumericalWork nw        = numerical_work(r);                            // collective
+    const unsigned int  n_eroded_by_damage =
+      model.fe ? model.fe->n_cells_eroded_by_damage() : 0; // collective
+    const ImpactEvidence impact = impact_evidence(r);       // collective
     const double         wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
     if (!is_root)
@@ -880,32 +882,41 @@ namespace hybeam
       result_line = line.str();
     }
     Json j;
-    j["status"]                   = status;
-    j["message"]                  = message;
-    j["run"]                      = run_json();
-    j["mode"]                     = to_string(settings.mode);
-    j["output"]                   = folder.path();
-    j["dimension"]                = dim;
-    j["time"]                     = json_number(time);
-    j["steps"]                    = step_number;
-    j["wall_time"]                = json_number(wall);
-    j["final_midspan_deflection"] = json_number(-r.midspan_u[1]);
-    j["peak_midspan_deflection"]  = json_number(peak_deflection);
-    j["striker_velocity"]         = json_number(model.striker.velocity[1]);
-    j["peak_contact_force"]       = json_number(peak_force);
-    j["max_damage"]               = json_number(dp.first);
-    j["max_plastic_strain"]       = json_number(dp.second);
-    j["eroded_cells"]             = eroded.size();
-    j["first_erosion_time"]       = json_number(t_erode);
-    j["first_eroded_cell"]        = first_point_json(eroded);
-    j["broken_springs"]           = broken.size();
-    j["separated_springs"]        = separated.size();
-    j["first_break_time"]         = t_break >= 0 ? json_number(t_break) : Json(nullptr);
-    j["first_broken_spring"]      = first_point_json(broken);
-    j["particles"]                = model.sph ? model.sph->n_particles() : 0;
-    j["slave_particles"]          = model.coupling ? model.coupling->n_slaves() : 0;
-    j["fe_cells"]      = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
-    j["eroded_region"] = region_json(eroded);
+    j["status"]                    = status;
+    j["message"]                   = message;
+    j["run"]                       = run_json();
+    j["mode"]                      = to_string(settings.mode);
+    j["output"]                    = folder.path();
+    j["dimension"]                 = dim;
+    j["time"]                      = json_number(time);
+    j["steps"]                     = step_number;
+    j["wall_time"]                 = json_number(wall);
+    j["final_midspan_deflection"]  = json_number(-r.midspan_u[1]);
+    j["peak_midspan_deflection"]   = json_number(peak_deflection);
+    j["striker_velocity"]          = json_number(model.striker.velocity[1]);
+    j["peak_contact_force"]        = json_number(peak_force);
+    j["max_damage"]                = json_number(dp.first);
+    j["max_plastic_strain"]        = json_number(dp.second);
+    j["eroded_cells"]              = eroded.size();
+    j["cells_eroded_by_damage"]    = n_eroded_by_damage;
+    j["cells_eroded_by_inversion"] = eroded.size() - n_eroded_by_damage;
+    j["first_erosion_time"]        = json_number(t_erode);
+    j["first_eroded_cell"]         = first_point_json(eroded);
+    j["broken_springs"]            = broken.size();
+    j["separated_springs"]         = separated.size();
+    // How the springs broke: by damage, or by the separation safety net.
+    {
+      const std::size_t by_damage       = model.sph ? model.sph->n_springs_broken_by_damage() : 0;
+      j["springs_broken_by_damage"]     = by_damage;
+      j["springs_broken_by_separation"] = broken.size() - by_damage;
+    }
+    j["nonlocal_length"]     = json_number(model.material.nonlocal_length());
+    j["first_break_time"]    = t_break >= 0 ? json_number(t_break) : Json(nullptr);
+    j["first_broken_spring"] = first_point_json(broken);
+    j["particles"]           = model.sph ? model.sph->n_particles() : 0;
+    j["slave_particles"]     = model.coupling ? model.coupling->n_slaves() : 0;
+    j["fe_cells"]            = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
+    j["eroded_region"]       = region_json(eroded);
     add_failure_summary(j, failure);
     j["impact"] = impact_summary_json(impact, impact_state(impact));
     if (model.geometry.kind == Geometry::Kind::rod)

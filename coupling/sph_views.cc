@@ -57,7 +57,7 @@ namespace hybeam
         pr.values.push_back(st.p);
         rho.values.push_back(sph.density(i));
         ep.values.push_back(st.eps_p);
-        dmg.values.push_back(st.damage);
+        dmg.values.push_back(sph.particle_damage(i));
         wp.values.push_back(st.w_p);
         nb.values.push_back(sph.n_broken_springs_of(i));
         switch (sph.kind(i))

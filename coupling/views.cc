@@ -61,16 +61,17 @@ namespace hybeam
         // Quadrature averages for the cell data.
         double s[9] = {}, a_vm = 0., a_p = 0., a_ep = 0., a_d = 0., a_wp = 0., a_T = 0., a_rho = 0.;
         const double nq = cells[c].states.size();
-        for (const auto &st : cells[c].states)
+        for (unsigned int q = 0; q < cells[c].states.size(); ++q)
           {
-            const auto sig = st.stress();
+            const MaterialPointState &st  = cells[c].states[q];
+            const auto                sig = st.stress();
             for (unsigned int i = 0; i < 3; ++i)
               for (unsigned int j = 0; j < 3; ++j)
                 s[3 * i + j] += sig[i][j] / nq;
             a_vm += von_mises(st.S) / nq;
             a_p += st.p / nq;
             a_ep += st.eps_p / nq;
-            a_d += st.damage / nq;
+            a_d += fe.point_damage(c, q) / nq;
             a_wp += st.w_p / nq;
             a_T += st.temperature / nq;
           }

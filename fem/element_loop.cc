@@ -175,6 +175,7 @@ namespace hybeam
     struct PointSums
     {
       bool   erode         = false;
+      bool   by_damage     = false; ///< erode because of damage (not J <= 0)
       double internal      = 0.;
       double plastic       = 0.;
       double viscous_power = 0.;
@@ -471,10 +472,11 @@ namespace hybeam
         if (s.one_point_hourglass)
           hourglass_force(c, sc.ue[slot], sc.Gu[slot], res, Q_hg);
 
-      res.erode         = sums.erode;
-      res.internal      = sums.internal;
-      res.plastic       = sums.plastic;
-      res.viscous_power = sums.viscous_power;
+      res.erode           = sums.erode;
+      res.erode_by_damage = sums.erode && sums.by_damage;
+      res.internal        = sums.internal;
+      res.plastic         = sums.plastic;
+      res.viscous_power   = sums.viscous_power;
       if (sums.erode && update_state)
         return; // no forces; the assembly erodes it
 
@@ -557,8 +559,8 @@ namespace hybeam
                   L[i][j] = Lq[i][j][q];
               mat.update(L, dt, 1. / J, st);
             }
-          if (update_state && s.params.erosion && st.damage >= s.params.erosion_damage)
-            sums.erode = true;
+          if (update_state && s.params.erosion && s.point_damage(c, q) >= s.params.erosion_damage)
+            sums.erode = sums.by_damage = true;
           const double J3 = J * st.thickness_stretch;
           double       sigma[dim][dim];
           for (unsigned int i = 0; i < dim; ++i)
@@ -798,6 +800,7 @@ namespace hybeam
         }
       cd.eroded = true;
       ++s.n_eroded;
+      s.n_eroded_by_damage += res.erode_by_damage;
       Point<dim> centre;
       for (unsigned int n = 0; n < n_nodes; ++n)
         for (unsigned int d = 0; d < dim; ++d)

@@ -156,11 +156,13 @@ namespace hybeam
   {
     const unsigned int p = params.degree;
     const QGauss<dim>  quadrature(params.reduced_quadrature ? p : p + 1);
-    n_q                           = quadrature.size();
-    const auto            mapping = reference_mapping<dim>(geometry, p);
-    FEValues<dim>         fev(*mapping, *fe, quadrature, update_gradients | update_JxW_values);
-    const Quadrature<dim> support(fe->base_element(0).get_unit_support_points());
-    FEValues<dim>         fev_nodes(*mapping, *fe, support, update_quadrature_points);
+    n_q                                            = quadrature.size();
+    const auto                             mapping = reference_mapping<dim>(geometry, p);
+    FEValues<dim>                          fev(*mapping, *fe, quadrature,
+                                               update_gradients | update_JxW_values | update_quadrature_points);
+    std::vector<NonlocalAverage::Position> qp_X;
+    const Quadrature<dim>                  support(fe->base_element(0).get_unit_support_points());
+    FEValues<dim> fev_nodes(*mapping, *fe, support, update_quadrature_points);
 
     const unsigned int n_nodes = dofs_per_cell / dim;
     const auto        &part    = *u.get_partitioner();
@@ -203,7 +205,13 @@ namespace hybeam
           for (unsigned int d = 0; d < dim; ++d)
             node_dofs[cell_dofs[base + node * dim]][d] = cell_dofs[base + node * dim + d];
         for (unsigned int q = 0; q < n_q; ++q)
-          JxW.push_back(fev.JxW(q) * t);
+          {
+            JxW.push_back(fev.JxW(q) * t);
+            NonlocalAverage::Position xq{{0., 0., 0.}};
+            for (unsigned int d = 0; d < dim; ++d)
+              xq[d] = fev.quadrature_point(q)[d];
+            qp_X.push_back(xq);
+          }
         const std::size_t gbase = grad_N.size();
         grad_N.resize(gbase + n_nodes * dim * q_stride, 0.);
         for (unsigned int node = 0; node < n_nodes; ++node)
@@ -252,6 +260,7 @@ namespace hybeam
       lex_to_node.assign(l2h.begin(), l2h.end());
     }
     setup_hourglass();
+    setup_nonlocal(qp_X);
   }
 
   template <int dim>
@@ -535,6 +544,7 @@ namespace hybeam
   FESolver<dim>::compute_forces(const double dt, Striker *striker)
   {
     internal_forces(dt, true, u, v, f_int, false);
+    average_damage();
 
     // Contact with the striker: penalty on the surface nodes.
     if (striker != nullptr)
@@ -804,6 +814,8 @@ namespace hybeam
           dmax = std::max(dmax, s.damage);
           emax = std::max(emax, s.eps_p);
         }
+    if (nonlocal_on)
+      dmax = damage_nl.empty() ? 0. : *std::max_element(damage_nl.begin(), damage_nl.end());
     return {Utilities::MPI::max(dmax, comm), Utilities::MPI::max(emax, comm)};
   }
 
@@ -812,6 +824,13 @@ namespace hybeam
   FESolver<dim>::n_eroded_cells() const
   {
     return Utilities::MPI::sum(n_eroded, comm);
+  }
+
+  template <int dim>
+  unsigned int
+  FESolver<dim>::n_cells_eroded_by_damage() const
+  {
+    return Utilities::MPI::sum(n_eroded_by_damage, comm);
   }
 
   template <int dim>
@@ -961,6 +980,7 @@ namespace hybeam
           internal_energy_local, plastic_energy_local, first_erosion})
       put(out, x);
     put(out, n_eroded);
+    put(out, n_eroded_by_damage);
     put_vector(out, eroded_centres);
     put_vector(out, prescribed_reaction);
     put(out, reactions);
@@ -989,6 +1009,7 @@ namespace hybeam
                       &current_time, &internal_energy_local, &plastic_energy_local, &first_erosion})
       r.value(*x);
     r.value(n_eroded);
+    r.value(n_eroded_by_damage);
     r.vector(eroded_centres, "eroded cell centres", cells.size());
     r.vector(prescribed_reaction, prescribed_dofs.size(), "prescribed reactions", true);
     r.value(reactions);
@@ -1000,6 +1021,119 @@ namespace hybeam
         hourglass_energy_local += hourglass[c].work;
     u.update_ghost_values();
     v.update_ghost_values();
+    average_damage(); // a function of the states: as after the step written
+  }
+
+  // Nonlocal damage (docs/theory_material.md §6): the weights over this
+  // rank's points (jaw cells take no part) and the points of other ranks
+  // within the length l of this rank's box, copied once.
+  template <int dim>
+  void
+  FESolver<dim>::setup_nonlocal(const std::vector<NonlocalAverage::Position> &qp_X)
+  {
+    const double l = material.nonlocal_length();
+    nonlocal_on    = l > 0.;
+    if (!nonlocal_on)
+      return;
+    const std::size_t   n_own = qp_X.size();
+    std::vector<double> vol(n_own, 0.);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (unsigned int q = 0; q < n_q; ++q)
+        vol[c * n_q + q] = cell_is_jaw[c] ? 0. : JxW[c * n_q + q];
+    // This rank's box, and the distance of a point from a box.
+    std::array<double, 6> box = {{1e300, 1e300, 1e300, -1e300, -1e300, -1e300}};
+    for (const auto &x : qp_X)
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          box[d]     = std::min(box[d], x[d]);
+          box[3 + d] = std::max(box[3 + d], x[d]);
+        }
+    const auto near_box = [l](const NonlocalAverage::Position &x, const double *b) {
+      double r2 = 0.;
+      for (unsigned int d = 0; d < 3; ++d)
+        {
+          const double g = std::max({b[d] - x[d], 0., x[d] - b[3 + d]});
+          r2 += g * g;
+        }
+      return r2 < l * l;
+    };
+    const unsigned int rank = Utilities::MPI::this_mpi_process(comm);
+    const unsigned int nr   = Utilities::MPI::n_mpi_processes(comm);
+    const auto         boxes =
+      Utilities::MPI::all_gather(comm, std::vector<double>(box.begin(), box.end()));
+    // Export: own points within l of another rank's box (position, volume).
+    nonlocal_export.clear();
+    std::vector<double> out;
+    for (std::size_t i = 0; i < n_own; ++i)
+      for (unsigned int r = 0; r < nr; ++r)
+        if (r != rank && boxes[r].size() == 6 && near_box(qp_X[i], boxes[r].data()))
+          {
+            nonlocal_export.push_back(i);
+            out.insert(out.end(), {qp_X[i][0], qp_X[i][1], qp_X[i][2], vol[i]});
+            break;
+          }
+    std::vector<NonlocalAverage::Position> X = qp_X;
+    nonlocal_import_from.clear();
+    if (nr > 1)
+      {
+        const auto  all  = Utilities::MPI::all_gather(comm, out);
+        std::size_t base = 0; // index into the concatenated export values
+        for (unsigned int r = 0; r < nr; ++r)
+          {
+            for (std::size_t k = 0; k + 3 < all[r].size(); k += 4)
+              {
+                const NonlocalAverage::Position x{{all[r][k], all[r][k + 1], all[r][k + 2]}};
+                if (r != rank && near_box(x, box.data()))
+                  {
+                    X.push_back(x);
+                    vol.push_back(all[r][k + 3]);
+                    nonlocal_import_from.push_back(base + k / 4);
+                  }
+              }
+            base += all[r].size() / 4;
+          }
+      }
+    nonlocal.build(X, vol, n_own, l,
+                   [this](const NonlocalAverage::Position &a, const NonlocalAverage::Position &b) {
+                     return !geometry.segment_touches_notch(a[0], a[1], b[0], b[1]);
+                   });
+    damage_driver.assign(X.size(), 0.);
+    damage_nl.assign(n_own, 0.);
+    average_damage();
+  }
+
+  // The nonlocal damage of every own point from the local drivers of the
+  // step (collective with more than one rank).
+  template <int dim>
+  void
+  FESolver<dim>::average_damage()
+  {
+    if (!nonlocal_on)
+      return;
+    const std::size_t n_own = damage_nl.size();
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (unsigned int q = 0; q < n_q; ++q)
+        damage_driver[c * n_q + q] = cells[c].states[q].damage;
+    if (Utilities::MPI::n_mpi_processes(comm) > 1)
+      {
+        std::vector<double> out(nonlocal_export.size());
+        for (std::size_t k = 0; k < out.size(); ++k)
+          out[k] = damage_driver[nonlocal_export[k]];
+        const auto          all = Utilities::MPI::all_gather(comm, out);
+        std::vector<double> flat;
+        for (const auto &a : all)
+          flat.insert(flat.end(), a.begin(), a.end());
+        for (std::size_t k = 0; k < nonlocal_import_from.size(); ++k)
+          damage_driver[n_own + k] = flat[nonlocal_import_from[k]];
+      }
+    // Only the rows within reach of a positive driver (the others are 0).
+    const auto &rows = nonlocal.active_rows(damage_driver.data());
+    team.parallel_for(
+      rows.size(),
+      [&](const std::size_t b, const std::size_t e) {
+        nonlocal.apply_rows(damage_driver.data(), damage_nl.data(), rows, b, e);
+      },
+      256);
   }
 
   template class FESolver<2>;

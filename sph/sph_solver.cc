@@ -1005,7 +1005,7 @@ namespace hybeam
         // Spring factors of the new list from the current particle damage.
         for (std::size_t k = 0; k < P; ++k)
           {
-            const double Di = states[pair_i[k]].damage, Dj = states[pair_j[k]].damage;
+            const double Di = particle_damage(pair_i[k]), Dj = particle_damage(pair_j[k]);
             const double D =
               params.spring_damage == SpringDamage::mean ? 0.5 * (Di + Dj) : std::max(Di, Dj);
             pair_damage[k] = D;
@@ -1298,12 +1298,54 @@ namespace hybeam
     StepSums sums;
     evaluate_kernels();              // (1)
     update_particles(dt);            // (2)
+    average_damage();                // (2b)
     compute_pair_forces(sums);       // (3)
     compute_candidate_contact(sums); // (4)
     gather_forces();                 // (5)
     add_striker_contact(striker);    // (6)
     update_bookkeeping(dt, sums);    // (7)
     forces_computed = true;
+  }
+
+  // (2b) With a nonlocal length l: the damage that acts (damage[], read by
+  // the springs) is the average of the particles' local drivers over the
+  // reference ball of radius l, among the particles that see each other
+  // through the material; wall particles take no part. The weights are
+  // built at the first step (the particle kinds are final then).
+  template <int dim>
+  void
+  SPHSolver<dim>::average_damage()
+  {
+    if (!nonlocal_on())
+      return;
+    const std::size_t N = n_particles();
+    if (nonlocal.n_rows() != N)
+      {
+        std::vector<NonlocalAverage::Position> p(N, {{0., 0., 0.}});
+        std::vector<double>                    vol(N, 0.);
+        for (std::size_t i = 0; i < N; ++i)
+          {
+            for (unsigned int d = 0; d < dim; ++d)
+              p[i][d] = X[i][d];
+            vol[i] = kind(i) == Kind::fixed ? 0. : m[i];
+          }
+        nonlocal.build(p, vol, N, material.nonlocal_length(),
+                       [this](const NonlocalAverage::Position &a,
+                              const NonlocalAverage::Position &b) {
+                         return !geometry.segment_touches_notch(a[0], a[1], b[0], b[1]);
+                       });
+      }
+    damage_driver.resize(N);
+    for (std::size_t i = 0; i < N; ++i)
+      damage_driver[i] = states[i].damage;
+    // Only the rows within reach of a positive driver (the others are 0).
+    const auto &rows = nonlocal.active_rows(damage_driver.data());
+    team.parallel_for(
+      rows.size(),
+      [&](const std::size_t b, const std::size_t e) {
+        nonlocal.apply_rows(damage_driver.data(), damage.data(), rows, b, e);
+      },
+      256);
   }
 
   // (1) Kernel values and gradient factors per pair at the current
@@ -1588,7 +1630,7 @@ namespace hybeam
         // V_i sigma_hat_i / ks: the pair force on i is Pst_i w_ij - Pst_j w_ji.
         const double inv_rho = 1. / rho_next[i];
         Pst[i]               = (m[i] * inv_rho) * sh;
-        damage[i]            = st.damage;
+        damage[i]            = nonlocal_on() ? 0. : st.damage; // nonlocal: average_damage()
         // Hourglass control acts on particles whose springs are all intact:
         // once a spring broke, the particle's reference stencil changed and
         // the hourglass error would jump (and release work it never stored).
@@ -2009,7 +2051,8 @@ namespace hybeam
           for (std::size_t k = kb * block_size; k < std::min(P, (kb + 1) * block_size); ++k)
             if (pair_changed[k] && pair_f[k] == 0.)
               {
-                broken.push_back({pair_i[k], pair_j[k], current_time});
+                broken.push_back({pair_i[k], pair_j[k], current_time,
+                                  pair_damage[k] >= params.critical_damage ? 1u : 0u, 0u});
                 ++broken_count[pair_i[k]];
                 ++broken_count[pair_j[k]];
                 if (first_break < 0.)
@@ -2155,7 +2198,7 @@ namespace hybeam
     double d = 0.;
     for (std::size_t i = 0; i < n_particles(); ++i)
       if (kind(i) == Kind::free)
-        d = std::max(d, states[i].damage);
+        d = std::max(d, particle_damage(i));
     return d;
   }
 

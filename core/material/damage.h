@@ -86,7 +86,7 @@ namespace hybeam
               D = std::max(D, max_principal<three_d>(strain) / d.strain_crit);
               break;
           }
-        st.damage = std::min(1., D);
+        st.damage = std::min(d.damage_cap, D);
       }
     } // namespace
   }   // namespace material

@@ -242,6 +242,12 @@ namespace hybeam
     return data->damage;
   }
 
+  double
+  Material::nonlocal_length() const
+  {
+    return data->nonlocal_length;
+  }
+
   const std::string &
   Material::preset() const
   {

@@ -293,9 +293,23 @@ TEST(Material, JohnsonCookDamageAtConstantTriaxiality)
         }
       ASSERT_GT(eps_at_failure, 0.) << "X = " << X;
       EXPECT_NEAR(eps_at_failure / eps_f, 1., 1e-2) << "X = " << X;
-      EXPECT_EQ(samples.back().state.damage, 1.);
+      // With the nonlocal length of the preset (1 mm) the point keeps its
+      // local driver past 1 (sum of d eps_p / eps_f, docs/theory_material.md
+      // §6); the material driver prints the clamped value.
+      EXPECT_NEAR(samples.back().state.damage / (samples.back().state.eps_p / eps_f), 1., 1e-2)
+        << "X = " << X;
       EXPECT_NEAR(m.jc_failure_strain(X, 1e-3, 293.15) / eps_f, 1., 1e-12);
     }
+  // ... and with nonlocal length = 0 the local indicator is clamped to 1.
+  const Material local =
+    make_material("set preset = weldox460e\n"
+                  "subsection thermal\n set Taylor-Quinney coefficient = 0\nend\n"
+                  "subsection damage\n set nonlocal length = 0\nend");
+  EXPECT_EQ(local.nonlocal_length(), 0.);
+  MaterialPath p = path(MaterialPathKind::triaxiality, 1e-3, 2., 3000);
+  p.triaxiality  = 1. / 3.;
+  EXPECT_EQ(drive_material_path(local, p).back().state.damage, 1.);
+  EXPECT_EQ(m.nonlocal_length(), 1e-3);
 }
 
 // Adiabatic temperature rise and plastic work density match their

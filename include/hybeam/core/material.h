@@ -62,7 +62,8 @@ namespace hybeam
     double                        eps_p_rate =
       0.; ///< equivalent plastic strain rate of the last step, Delta eps_p / dt [1/s]
     double temperature = 293.15; ///< [K]
-    double damage      = 0.;     ///< damage indicator D in [0, 1] [-]
+    double damage =
+      0.; ///< local damage indicator D in [0, 1], or the local driver of the nonlocal damage (>= 0) [-]
     double w_p   = 0.; ///< plastic work per reference volume, sum J sigma_eq Delta eps_p [J/m^3]
     double w_int = 0.; ///< stress power integral J sigma:D dt per reference volume [J/m^3]
     double e_int = 0.; ///< specific internal energy, w_int / rho0 (used by Mie-Grueneisen) [J/kg]
@@ -246,6 +247,13 @@ namespace hybeam
     strength_model() const;
     DamageModel
     damage_model() const;
+    /// Radius l of the nonlocal average of the damage driver [m]
+    /// (`damage/nonlocal length`); 0 with the local indicator or without a
+    /// damage model. With l > 0, MaterialPointState::damage is the local
+    /// driver (it may exceed 1) and the solvers average it
+    /// (hybeam::NonlocalAverage).
+    double
+    nonlocal_length() const;
     /// The preset the constants came from ("none" for the built-in set).
     const std::string &
     preset() const;

@@ -11,6 +11,7 @@
 #include <hybeam/core/energy.h>
 #include <hybeam/core/geometry.h>
 #include <hybeam/core/material.h>
+#include <hybeam/core/nonlocal.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/core/thread_pool.h>
 #include <hybeam/fem/mesh.h>
@@ -161,6 +162,10 @@ namespace hybeam
     max_damage_and_plastic_strain() const;
     unsigned int
     n_eroded_cells() const;
+    /// Of these, the cells eroded because a point's damage reached the
+    /// erosion damage (the others inverted, J <= 0; collective).
+    unsigned int
+    n_cells_eroded_by_damage() const;
     /// Reference centres of all eroded cells, in the order they eroded on
     /// each rank (gathered over ranks; collective).
     std::vector<dealii::Point<dim>>
@@ -248,6 +253,15 @@ namespace hybeam
     {
       return cells;
     }
+    /// The damage that acts at point q of locally owned cell c (erodes the
+    /// cell; output): with `material/damage/nonlocal length` > 0 the
+    /// nonlocal average of the local drivers (of the last step), else the
+    /// point's local indicator.
+    double
+    point_damage(const std::size_t c, const unsigned int q) const
+    {
+      return nonlocal_on ? damage_nl[c * n_q + q] : cells[c].states[q].damage;
+    }
     /// Threads of the element loop (fem/threads, after setup()).
     unsigned int
     n_threads() const
@@ -306,6 +320,10 @@ namespace hybeam
     void
     setup_cell_data();
     void
+    setup_nonlocal(const std::vector<NonlocalAverage::Position> &qp_X);
+    void
+    average_damage();
+    void
     compute_mass();
     void
     setup_boundary_dofs();
@@ -347,6 +365,17 @@ namespace hybeam
     std::vector<unsigned char> cell_is_jaw;
     std::vector<CellData>      cells;
     std::vector<double>        cell_length0; ///< reference element length
+
+    // Nonlocal damage (material/damage/nonlocal length > 0): the weights
+    // over the points of this rank and the copies of other ranks' points
+    // within reach (nonlocal_import: how many, after this rank's own);
+    // nonlocal_export: this rank's points (c n_q + q) that others read.
+    bool                     nonlocal_on = false;
+    NonlocalAverage          nonlocal;
+    std::vector<double>      damage_nl;     ///< [cell][q]: the average
+    std::vector<double>      damage_driver; ///< own points, then the imported ones
+    std::vector<std::size_t> nonlocal_export;
+    std::vector<std::size_t> nonlocal_import_from; ///< index into the gathered export values
 
     // One-point Q1 in 2D (fem/quadrature = reduced, degree 1): hourglass
     // control by generalised hourglass stresses (docs/theory_fem.md,
@@ -396,6 +425,7 @@ namespace hybeam
       double        q_speed  = 0.;
       double        fault_J  = 0.; ///< J at the first failed point
       unsigned char computed = 0, erode = 0, fault = 0;
+      unsigned char erode_by_damage = 0; ///< erode: by damage, not by inversion
     };
     ThreadTeam                team;
     std::vector<double>       cell_force;  ///< [cell][n_dofs] scratch of the element loop
@@ -427,6 +457,7 @@ namespace hybeam
     double                              external_work   = 0.;
     double                              eroded_plastic  = 0.;
     unsigned int                        n_eroded        = 0;
+    unsigned int                        n_eroded_by_damage = 0;
     std::vector<dealii::Point<dim>>     eroded_centres;
     double                              first_erosion = std::numeric_limits<double>::infinity();
     double                              current_time  = 0.;

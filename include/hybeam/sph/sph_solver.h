@@ -9,6 +9,7 @@
 #include <hybeam/core/energy.h>
 #include <hybeam/core/geometry.h>
 #include <hybeam/core/material.h>
+#include <hybeam/core/nonlocal.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/core/thread_pool.h>
 #include <hybeam/sph/kernel.h>
@@ -390,6 +391,16 @@ namespace hybeam
     {
       return broken.size();
     }
+    /// Of these, the springs broken by damage (the rest separated past the
+    /// kernel support 2h before their damage was critical).
+    std::size_t
+    n_springs_broken_by_damage() const
+    {
+      std::size_t n = 0;
+      for (const auto &b : broken)
+        n += b.by_damage;
+      return n;
+    }
     /// Time of the first spring break, or a negative number if none [s].
     double
     first_break_time() const
@@ -408,6 +419,26 @@ namespace hybeam
 
     double
     max_damage() const;
+    /// The damage that acts at particle i (breaks its springs; output): the
+    /// nonlocal average of the local drivers with `material/damage/nonlocal
+    /// length` > 0, else the particle's local indicator.
+    double
+    particle_damage(const std::size_t i) const
+    {
+      return nonlocal_on() ? damage[i] : states[i].damage;
+    }
+    /// Whether the damage is averaged nonlocally; the number of weights of
+    /// the average (0 before the first step).
+    bool
+    nonlocal_on() const
+    {
+      return material.nonlocal_length() > 0.;
+    }
+    std::size_t
+    n_nonlocal_weights() const
+    {
+      return nonlocal.n_weights();
+    }
     double
     max_plastic_strain() const;
     double
@@ -573,6 +604,8 @@ namespace hybeam
                           dealii::Tensor<1, dim>       &fo,
                           double                       &pc) const;
     void
+    average_damage();
+    void
     compute_candidate_contact(StepSums &sums);
     void
     gather_forces();
@@ -648,8 +681,11 @@ namespace hybeam
     std::vector<dealii::Tensor<1, dim>> inc_t;
     std::vector<unsigned char>          is_face, pair_changed;
     bool                                all_reference_dirty = true;
-    std::vector<double>                 damage; ///< particle damage, compact copy for the pair loop
-    std::vector<double>                 psize;  ///< particle size / dx = (rho0/rho)^(1/dim)
+    std::vector<double>
+                    damage; ///< particle damage (particle_damage()), compact copy for the pair loop
+    NonlocalAverage nonlocal; ///< weights of the damage average (built at the first step)
+    std::vector<double>      damage_driver; ///< local drivers of the average (scratch)
+    std::vector<double>      psize;         ///< particle size / dx = (rho0/rho)^(1/dim)
     std::vector<double>      hg_scale; ///< 1 while all springs of the particle are intact, else 0
     std::vector<double>      pair_rbreak; ///< distance at which the spring broke
     std::vector<std::string> block_fault;
@@ -664,6 +700,10 @@ namespace hybeam
     {
       std::uint32_t i, j;
       double        time;
+      /// 1: its damage reached the critical damage; 0: its particles moved
+      /// apart beyond the kernel support first (the safety net).
+      std::uint32_t by_damage = 1;
+      std::uint32_t unused    = 0; ///< no padding bytes in checkpoints
     };
     std::vector<BrokenSpring> broken;
     double                    first_break = -1.;
