@@ -540,6 +540,10 @@ namespace hybeam
   {
     std::ostringstream where;
     where << " at step " << step_number << ", t = " << time << " s";
+    // A piece of the FE body cut off from the clamps that left the box is a
+    // fragment, not a fault: retired before the bounds are checked.
+    if (model.fe)
+      model.fe->retire_fragments(domain_lo, domain_hi);
     std::string problem;
     if (model.fe && !model.fe->fault().empty())
       problem = model.fe->fault();
@@ -700,6 +704,40 @@ namespace hybeam
       if (points.empty())
         return Json{nullptr, nullptr};
       return Json{json_number(points[0][0]), json_number(points[0][1])};
+    }
+
+    // The retired fragments of the model: count, mass, kinetic energy, and
+    // each with its time, mass, velocity and energies.
+    template <int dim>
+    Json
+    fragments_json(const Model<dim> &model)
+    {
+      std::vector<Fragment> all;
+      if (model.fe)
+        all = model.fe->retired_fragments();
+      if (model.sph)
+        all.insert(all.end(), model.sph->retired_fragments().begin(),
+                   model.sph->retired_fragments().end());
+      Json   list = Json::array();
+      double mass = 0., kinetic = 0.;
+      for (const Fragment &f : all)
+        {
+          mass += f.mass;
+          kinetic += f.kinetic;
+          Json v = Json::array();
+          for (unsigned int d = 0; d < dim; ++d)
+            v.push_back(json_number(f.mass > 0. ? f.momentum[d] / f.mass : 0.));
+          list.push_back({{"time", json_number(f.time)},
+                          {"mass", json_number(f.mass)},
+                          {"velocity", v},
+                          {"kinetic_energy", json_number(f.kinetic)},
+                          {"internal_energy", json_number(f.internal)},
+                          {"points", f.points}});
+        }
+      return Json{{"count", all.size()},
+                  {"mass", json_number(mass)},
+                  {"kinetic_energy", json_number(kinetic)},
+                  {"list", list}};
     }
 
     // The bounding box of @p points in x and y (zeros if there is none).
@@ -905,20 +943,22 @@ namespace hybeam
     j["broken_springs"]            = broken.size();
     j["separated_springs"]         = separated.size();
     // How the springs broke: by damage, or by the separation safety net.
-    {
-      const std::size_t by_damage       = model.sph ? model.sph->n_springs_broken_by_damage() : 0;
-      j["springs_broken_by_damage"]     = by_damage;
-      j["springs_broken_by_separation"] = broken.size() - by_damage;
-    }
-    j["nonlocal_length"]     = json_number(model.material.nonlocal_length());
-    j["first_break_time"]    = t_break >= 0 ? json_number(t_break) : Json(nullptr);
-    j["first_broken_spring"] = first_point_json(broken);
-    j["particles"]           = model.sph ? model.sph->n_particles() : 0;
-    j["slave_particles"]     = model.coupling ? model.coupling->n_slaves() : 0;
-    j["fe_cells"]            = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
-    j["eroded_region"]       = region_json(eroded);
+    const std::size_t by_damage       = model.sph ? model.sph->n_springs_broken_by_damage() : 0;
+    j["springs_broken_by_damage"]     = by_damage;
+    j["springs_broken_by_separation"] = broken.size() - by_damage;
+    j["nonlocal_length"]              = json_number(model.material.nonlocal_length());
+    j["first_break_time"]             = t_break >= 0 ? json_number(t_break) : Json(nullptr);
+    j["first_broken_spring"]          = first_point_json(broken);
+    j["particles"]                    = model.sph ? model.sph->n_particles() : 0;
+    j["slave_particles"]              = model.coupling ? model.coupling->n_slaves() : 0;
+    j["fe_cells"]      = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
+    j["eroded_region"] = region_json(eroded);
     add_failure_summary(j, failure);
-    j["impact"] = impact_summary_json(impact, impact_state(impact));
+    j["fragments"] = fragments_json(model);
+    if (j["fragments"]["count"].get<std::size_t>() > 0)
+      j["perforation"] = true; // a piece of the beam left it
+    j["residual_striker_velocity"] = json_number(model.striker.velocity[1]);
+    j["impact"]                    = impact_summary_json(impact, impact_state(impact));
     if (model.geometry.kind == Geometry::Kind::rod)
       j["rod"] = rod_json(measure_rod(model));
     j["energy_partition"] = energy_partition_json(r, zones, zw);

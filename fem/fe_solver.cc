@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <istream>
 #include <limits>
+#include <numeric>
 #include <ostream>
 #include <sstream>
 #include <type_traits>
@@ -898,13 +899,106 @@ namespace hybeam
   }
 
   template <int dim>
+  unsigned int
+  FESolver<dim>::retire_fragments(const Point<dim> &lo, const Point<dim> &hi)
+  {
+    if (Utilities::MPI::n_mpi_processes(comm) > 1 || node_outside(lo, hi).empty())
+      return 0;
+    // Pieces: union of the intact cells that share a node.
+    const std::size_t        nc = cells.size();
+    std::vector<std::size_t> parent(nc);
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto find = [&](std::size_t a) {
+      while (parent[a] != a)
+        a = parent[a] = parent[parent[a]];
+      return a;
+    };
+    std::vector<long long> cell_of_node(u.locally_owned_size() +
+                                          u.get_partitioner()->n_ghost_indices(),
+                                        -1);
+    for (std::size_t c = 0; c < nc; ++c)
+      if (!cells[c].eroded)
+        for (unsigned int k = 0; k < dofs_per_cell; k += dim)
+          {
+            long long &o = cell_of_node[cell_dofs[c * dofs_per_cell + k]];
+            if (o < 0)
+              o = static_cast<long long>(c);
+            else
+              parent[find(c)] = find(std::size_t(o));
+          }
+    // The x dof of the node of every local dof.
+    std::vector<unsigned int> x_dof(cell_of_node.size(), 0);
+    for (std::size_t c = 0; c < nc; ++c)
+      for (unsigned int k = 0; k < dofs_per_cell; ++k)
+        x_dof[cell_dofs[c * dofs_per_cell + k]] = cell_dofs[c * dofs_per_cell + k / dim * dim];
+    std::vector<unsigned char> anchored(nc, 0), outside(nc, 0);
+    for (const unsigned int i : fixed_dofs)
+      if (cell_of_node[x_dof[i]] >= 0)
+        anchored[find(std::size_t(cell_of_node[x_dof[i]]))] = 1;
+    bool any_anchor = false;
+    for (std::size_t c = 0; c < nc; ++c)
+      any_anchor = any_anchor || anchored[c];
+    if (!any_anchor)
+      return 0;
+    for (unsigned int i = 0; i < u.locally_owned_size(); ++i)
+      {
+        const unsigned int c = component_of_local[i];
+        const double       x = node_X[i][c] + u.local_element(i);
+        const long long    o = cell_of_node[x_dof[i]];
+        if ((x < lo[c] || x > hi[c]) && o >= 0)
+          outside[find(std::size_t(o))] = 1;
+      }
+    unsigned int n_new = 0;
+    for (std::size_t root = 0; root < nc; ++root)
+      {
+        if (!outside[root] || anchored[root] || find(root) != root)
+          continue;
+        Fragment                   fr;
+        std::vector<unsigned char> counted(cell_of_node.size(), 0);
+        for (std::size_t c = 0; c < nc; ++c)
+          {
+            if (cells[c].eroded || find(c) != root)
+              continue;
+            for (unsigned int q = 0; q < n_q; ++q)
+              {
+                fr.internal += cells[c].states[q].w_int * JxW[c * n_q + q];
+                eroded_plastic += cells[c].states[q].w_p * JxW[c * n_q + q];
+              }
+            if (one_point_hourglass)
+              viscous_work += hourglass[c].work; // stays in the numerical work
+            for (unsigned int k = 0; k < dofs_per_cell; ++k)
+              {
+                const unsigned int i = cell_dofs[c * dofs_per_cell + k];
+                if (counted[i] || i >= u.locally_owned_size())
+                  continue;
+                counted[i]     = 1;
+                const double m = mass.local_element(i), vi = v.local_element(i);
+                fr.momentum[component_of_local[i]] += m * vi;
+                fr.kinetic += 0.5 * m * vi * vi;
+                if (component_of_local[i] == 0)
+                  fr.mass += m;
+              }
+            cells[c].eroded = true;
+            ++n_retired_cells;
+            ++fr.points;
+          }
+        fr.time = current_time;
+        eroded_energy += fr.internal;
+        fragments.push_back(fr);
+        ++n_new;
+      }
+    return n_new;
+  }
+
+  template <int dim>
   std::string
   FESolver<dim>::node_outside(const Point<dim> &lo, const Point<dim> &hi) const
   {
     // Nodes of eroded cells only (debris) fly on freely and do not count;
     // which nodes still belong to an intact cell is recounted after an
     // erosion.
-    if (attached_eroded_count != n_eroded || attached.size() != u.locally_owned_size())
+    if (attached_eroded_count != n_eroded + n_retired_cells ||
+        attached.size() != u.locally_owned_size())
       {
         attached.assign(u.locally_owned_size(), 0);
         for (unsigned int c = 0; c < cells.size(); ++c)
@@ -912,7 +1006,7 @@ namespace hybeam
             for (unsigned int k = 0; k < dofs_per_cell; ++k)
               if (cell_dofs[c * dofs_per_cell + k] < attached.size())
                 attached[cell_dofs[c * dofs_per_cell + k]] = 1;
-        attached_eroded_count = n_eroded;
+        attached_eroded_count = n_eroded + n_retired_cells;
       }
     const unsigned int n_own = u.locally_owned_size();
     for (unsigned int i = 0; i < n_own; ++i)
@@ -981,6 +1075,8 @@ namespace hybeam
       put(out, x);
     put(out, n_eroded);
     put(out, n_eroded_by_damage);
+    put(out, n_retired_cells);
+    put_vector(out, fragments);
     put_vector(out, eroded_centres);
     put_vector(out, prescribed_reaction);
     put(out, reactions);
@@ -1010,6 +1106,8 @@ namespace hybeam
       r.value(*x);
     r.value(n_eroded);
     r.value(n_eroded_by_damage);
+    r.value(n_retired_cells);
+    r.vector(fragments, "retired fragments", cells.size());
     r.vector(eroded_centres, "eroded cell centres", cells.size());
     r.vector(prescribed_reaction, prescribed_dofs.size(), "prescribed reactions", true);
     r.value(reactions);

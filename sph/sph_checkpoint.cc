@@ -24,7 +24,7 @@ namespace hybeam
   namespace
   {
     constexpr char          magic[8]       = {'H', 'Y', 'B', 'S', 'P', 'H', 'C', 'K'};
-    constexpr std::uint32_t format_version = 2;                     // 2: MaterialPointState::cache
+    constexpr std::uint32_t format_version = 3; // 3: broken-spring cause, fragments
     constexpr std::uint64_t end_marker     = 0x454e44534b504843ull; // "CHPKSDNE"
 
     const char *const truncated =
@@ -93,6 +93,7 @@ namespace hybeam
           eroded_plastic, external_work, contact_potential, slave_work})
       put(out, d);
     put(out, n_lost);
+    put_vector(out, fragments);
     put(out, n_rebuilds);
     put(out, static_cast<unsigned char>(forces_computed));
     put(out, static_cast<unsigned char>(all_reference_dirty));
@@ -181,6 +182,7 @@ namespace hybeam
           &eroded_plastic, &external_work, &contact_potential, &slave_work})
       r.value(*s);
     r.value(n_lost);
+    r.vector(fragments, "retired fragments", N);
     r.value(n_rebuilds);
     forces_computed     = r.value<unsigned char>() != 0;
     all_reference_dirty = r.value<unsigned char>() != 0;

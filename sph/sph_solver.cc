@@ -1919,9 +1919,10 @@ namespace hybeam
   void
   SPHSolver<dim>::gather_forces()
   {
-    const std::size_t                  nb = ThreadPool::n_blocks(n_particles(), block_size);
-    std::vector<std::array<double, 2>> eroded_block(nb, {{0., 0.}});
-    std::vector<std::uint32_t>         n_lost_block(nb, 0);
+    const std::size_t                       nb = ThreadPool::n_blocks(n_particles(), block_size);
+    std::vector<std::array<double, 2>>      eroded_block(nb, {{0., 0.}});
+    std::vector<std::uint32_t>              n_lost_block(nb, 0);
+    std::vector<std::vector<std::uint32_t>> escaped_block(nb);
     team.for_blocks(n_particles(), block_size, [&](std::size_t kb, std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i)
         {
@@ -1961,6 +1962,11 @@ namespace hybeam
               f_total[i] = Tensor<1, dim>();
               continue;
             }
+          if (out && finite(fi) && finite(v[i]))
+            {
+              escaped_block[kb].push_back(std::uint32_t(i)); // a fragment? below
+              continue;
+            }
           if (!finite(fi) || !finite(v[i]) || out)
             block_fault[kb] =
               internal::concat("sph: particle ", i, " (reference position ", point_text(X[i]), ") ",
@@ -1978,6 +1984,83 @@ namespace hybeam
           n_lost += n_lost_block[kb];
           x_at_build.clear(); // the lists skip fixed-fixed pairs: rebuild next step
         }
+    // Particles with intact springs outside the bounds, in particle order: a
+    // fragment is retired, a part still tied to the body is a fault.
+    for (std::size_t kb = 0; kb < nb; ++kb)
+      for (const std::uint32_t i : escaped_block[kb])
+        if (kind(i) == Kind::free && !retire_fragment(i) && block_fault[kb].empty())
+          block_fault[kb] = internal::concat(
+            "sph: particle ", i, " (reference position ", point_text(X[i]),
+            ") left the domain bounds: position ", point_text(x[i]), ", velocity ",
+            point_text(v[i]), ", force ", point_text(f_total[i]), " at t = ", current_time,
+            " s; its intact springs still tie it to an anchor (a clamp or the FE body), so it is not a fragment.");
+  }
+
+  // The particles connected to particle i by intact springs (its piece of
+  // the body). If the piece holds no wall particle (a clamp) and no slave
+  // (the FE body), and there is such an anchor elsewhere, it is a fragment
+  // that has left the beam: retire it (its particles become fixed at rest,
+  // their kinetic and internal energy go to "eroded", the fragment is
+  // recorded) and return true. A piece that is anchored, or a model without
+  // anchors, is not a fragment: false.
+  template <int dim>
+  bool
+  SPHSolver<dim>::retire_fragment(const std::size_t i0)
+  {
+    const std::size_t          N = n_particles();
+    std::vector<unsigned char> in_piece(N, 0);
+    std::vector<std::size_t>   stack{i0}, piece;
+    in_piece[i0]    = 1;
+    bool anchored   = false;
+    bool any_anchor = false;
+    for (std::size_t i = 0; i < N; ++i)
+      any_anchor = any_anchor || (kind(i) == Kind::slave || (kind(i) == Kind::fixed && wall(i)));
+    while (!stack.empty())
+      {
+        const std::size_t i = stack.back();
+        stack.pop_back();
+        piece.push_back(i);
+        anchored = anchored || kind(i) == Kind::slave || (kind(i) == Kind::fixed && wall(i));
+        for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
+          {
+            const std::uint32_t k = inc_entry[en] & index_mask;
+            if (!(pair_f[k] > 0.))
+              continue;
+            const std::size_t j = pair_i[k] == i ? pair_j[k] : pair_i[k];
+            if (!in_piece[j])
+              {
+                in_piece[j] = 1;
+                stack.push_back(j);
+              }
+          }
+      }
+    if (anchored || !any_anchor)
+      return false;
+    std::sort(piece.begin(), piece.end()); // sums in particle order
+    Fragment fr;
+    fr.time        = current_time;
+    double plastic = 0.;
+    for (const std::size_t i : piece)
+      {
+        if (kind(i) != Kind::free)
+          continue;
+        fr.mass += m[i];
+        for (unsigned int d = 0; d < dim; ++d)
+          fr.momentum[d] += m[i] * v[i][d];
+        fr.kinetic += 0.5 * m[i] * v[i].norm_square();
+        fr.internal += m[i] / rho0 * states[i].w_int;
+        plastic += m[i] / rho0 * states[i].w_p;
+        ++fr.points;
+        kinds[i]   = static_cast<unsigned char>(Kind::fixed);
+        v[i]       = Tensor<1, dim>();
+        f_total[i] = Tensor<1, dim>();
+      }
+    eroded_energy += fr.kinetic + fr.internal;
+    eroded_plastic += plastic;
+    n_lost += fr.points;
+    fragments.push_back(fr);
+    x_at_build.clear(); // the lists skip fixed-fixed pairs: rebuild next step
+    return true;
   }
 
   // (6) Striker contact (free particles; serial, in particle order: the

@@ -117,7 +117,9 @@ endforeach()
 # in cases.parse.taylor_bar.taylor_bar). robustness.kill9_restart (20 kills and
 # restarts, 2.5 minutes there) checks what the write path leaves on disk; the
 # sanitizers see that path in io.safe_writes, io.restart_case, io.restart and
-# robustness.kill9. `ctest -LE slow` in the sanitized build runs
+# robustness.kill9. studies.perforation (three ballistic-limit searches)
+# is left out; the retirement of fragments stays under the sanitizers in
+# sph.test_sph_fragments. `ctest -LE slow` in the sanitized build runs
 # them all.
 set(_not_sanitize_label
   sph.test_sph_waves
@@ -126,7 +128,7 @@ set(_not_sanitize_label
   coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes
   studies.finished_impacts studies.compare_can_fail studies.tables_and_progress
-  robustness.kill9_restart)
+  studies.perforation robustness.kill9_restart)
 get_property(_all_tests DIRECTORY PROPERTY TESTS)
 foreach(_t ${_all_tests})
   if(NOT _t IN_LIST _not_sanitize_label)

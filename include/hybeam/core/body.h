@@ -5,9 +5,25 @@
 #include <iosfwd>
 #include <string>
 
+#include <cstdint>
+
 namespace hybeam
 {
   class Striker;
+
+  /// A piece of a body cut off from its supports (no intact spring or shared
+  /// node ties it to a clamp or to the other body), retired from the model
+  /// when it left the domain bounds. Its figures at that moment; its kinetic
+  /// and internal energy are booked as eroded (the energy balance closes).
+  struct Fragment
+  {
+    double        time        = 0.;           ///< [s]
+    double        mass        = 0.;           ///< [kg] (2D: through the breadth)
+    double        momentum[3] = {0., 0., 0.}; ///< [kg m/s]
+    double        kinetic     = 0.;           ///< [J]
+    double        internal    = 0.;           ///< [J]
+    std::uint64_t points      = 0;            ///< particles or cells
+  };
 
   /**
    * One body of the explicit time step: the FE mesh, the SPH particles or

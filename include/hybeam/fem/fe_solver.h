@@ -292,6 +292,20 @@ namespace hybeam
     /// if none. Not collective.
     std::string
     node_outside(const dealii::Point<dim> &lo, const dealii::Point<dim> &hi) const;
+    /// Retire the fragments that have left the box [lo, hi]: pieces of
+    /// intact cells (connected through shared nodes) of which a node is
+    /// outside and that hold no fixed dof (a clamp), while another piece
+    /// does. Their cells stop carrying stress (as eroded ones, but not
+    /// counted as failed material), their internal energy goes to eroded,
+    /// their nodes fly on. Returns the number retired now. Collective; on
+    /// more than one rank it retires nothing (node_outside() reports them).
+    unsigned int
+    retire_fragments(const dealii::Point<dim> &lo, const dealii::Point<dim> &hi);
+    const std::vector<Fragment> &
+    retired_fragments() const
+    {
+      return fragments;
+    }
     /// Whether a numerical fault was found in the last compute_forces():
     /// message empty if none.
     std::string
@@ -458,6 +472,8 @@ namespace hybeam
     double                              eroded_plastic  = 0.;
     unsigned int                        n_eroded        = 0;
     unsigned int                        n_eroded_by_damage = 0;
+    unsigned int                        n_retired_cells    = 0; ///< cells of retired fragments
+    std::vector<Fragment>               fragments;
     std::vector<dealii::Point<dim>>     eroded_centres;
     double                              first_erosion = std::numeric_limits<double>::infinity();
     double                              current_time  = 0.;

@@ -489,11 +489,20 @@ namespace hybeam
     {
       return team.n_threads();
     }
-    /// Debris particles (no intact spring) removed after leaving the domain.
+    /// Debris particles (no intact spring) removed after leaving the domain,
+    /// those of retired fragments included.
     unsigned int
     n_removed_particles() const
     {
       return n_lost;
+    }
+    /// Fragments retired so far: particles held together by intact springs
+    /// but by none to a clamp (wall particles) or to the FE body (slaves),
+    /// retired when one of them left the domain bounds.
+    const std::vector<Fragment> &
+    retired_fragments() const
+    {
+      return fragments;
     }
     /// Number of rebuilds of the neighbour / contact candidate lists so far.
     unsigned int
@@ -609,6 +618,8 @@ namespace hybeam
     compute_candidate_contact(StepSums &sums);
     void
     gather_forces();
+    bool
+    retire_fragment(std::size_t i);
     void
     add_striker_contact(Striker *striker);
     void
@@ -706,6 +717,7 @@ namespace hybeam
       std::uint32_t unused    = 0; ///< no padding bytes in checkpoints
     };
     std::vector<BrokenSpring> broken;
+    std::vector<Fragment>     fragments;
     double                    first_break = -1.;
 
     // Bookkeeping.
