@@ -562,6 +562,35 @@ namespace hybeam
   }
 
   template <int dim>
+  std::vector<Fragment>
+  Model<dim>::fragments() const
+  {
+    std::vector<Fragment> all;
+    if (fe)
+      all = fe->retired_fragments();
+    if (sph)
+      all.insert(all.end(), sph->retired_fragments().begin(), sph->retired_fragments().end());
+    return all;
+  }
+
+  template <int dim>
+  double
+  Model<dim>::ejected_energy() const
+  {
+    // SPH fragments leave with their kinetic and internal energy; the nodes
+    // of an FE fragment fly on with their kinetic energy, only the internal
+    // energy of its cells leaves.
+    double e = 0.;
+    if (fe)
+      for (const Fragment &f : fe->retired_fragments())
+        e += f.internal;
+    if (sph)
+      for (const Fragment &f : sph->retired_fragments())
+        e += f.kinetic + f.internal;
+    return e;
+  }
+
+  template <int dim>
   Tensor<1, dim>
   Model<dim>::momentum() const
   {

@@ -334,7 +334,9 @@ namespace hybeam
                                          {"fe_bulk_viscosity", "J"},
                                          {"fe_hourglass", "J"},
                                          {"sph_viscosity", "J"},
-                                         {"sph_hourglass", "J"}};
+                                         {"sph_hourglass", "J"},
+                                         {"ejected", "J"},
+                                         {"fragments", "", true}};
     for (unsigned int k = 0; k < output.probes.size(); ++k)
       for (const std::string q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
         cols.push_back({"probe" + std::to_string(k) + "_" + q,
@@ -465,7 +467,9 @@ namespace hybeam
                                nw.fe_bulk_viscosity,
                                nw.fe_hourglass,
                                nw.sph_viscosity,
-                               nw.sph_hourglass};
+                               nw.sph_hourglass,
+                               model.ejected_energy(),
+                               double(model.fragments().size())};
     for (const auto &pv : probe_values)
       for (const double x :
            {pv.u[0], pv.u[1], pv.v[0], pv.v[1], pv.stress[0][0], pv.stress[1][1], pv.stress[0][1]})
@@ -712,14 +716,9 @@ namespace hybeam
     Json
     fragments_json(const Model<dim> &model)
     {
-      std::vector<Fragment> all;
-      if (model.fe)
-        all = model.fe->retired_fragments();
-      if (model.sph)
-        all.insert(all.end(), model.sph->retired_fragments().begin(),
-                   model.sph->retired_fragments().end());
-      Json   list = Json::array();
-      double mass = 0., kinetic = 0.;
+      const std::vector<Fragment> all  = model.fragments();
+      Json                        list = Json::array();
+      double                      mass = 0., kinetic = 0.;
       for (const Fragment &f : all)
         {
           mass += f.mass;
@@ -737,6 +736,7 @@ namespace hybeam
       return Json{{"count", all.size()},
                   {"mass", json_number(mass)},
                   {"kinetic_energy", json_number(kinetic)},
+                  {"ejected_energy", json_number(model.ejected_energy())},
                   {"list", list}};
     }
 
@@ -963,6 +963,7 @@ namespace hybeam
       j["rod"] = rod_json(measure_rod(model));
     j["energy_partition"] = energy_partition_json(r, zones, zw);
     j["energy"] = energy_json(r, hourglass, model.coupling ? model.coupling->interface_work() : 0.);
+    j["energy"]["ejected"] = json_number(model.ejected_energy()); // part of "eroded"
     // The work of the numerical terms, each apart, and their sum against
     // the input energy.
     const double nw_sum =

@@ -10,7 +10,7 @@
    and eroded cells, as summary.json has them;
 3. history.h5 carries the file attributes case, mode, version and the
    column names and units (equal to history.csv's header), and stores the
-   counters step, eroded_cells and broken_springs as integers.
+   counters step, eroded_cells, broken_springs and fragments as integers.
 """
 import os
 import re
@@ -140,9 +140,9 @@ with h5py.File(os.path.join(folder, "history.h5"), "r") as f:
           f"history.h5 'columns' and 'units' attributes equal history.csv's header ({len(names)} "
           "columns)")
     ints = {k for k in f.keys() if f[k].dtype.kind == "i"}
-    check(ints == {"step", "eroded_cells", "broken_springs"},
-          f"integer datasets {sorted(ints)} are the counters step, eroded_cells, broken_springs "
-          "(the rest floating point)")
+    check(ints == {"step", "eroded_cells", "broken_springs", "fragments"},
+          f"integer datasets {sorted(ints)} are the counters step, eroded_cells, broken_springs, "
+          "fragments (the rest floating point)")
     cols = history(folder)
     check(f["eroded_cells"][-1] == s["eroded_cells"] and list(f["step"][:]) == cols["step"],
           f"the counters equal history.csv and summary.json (last eroded_cells "

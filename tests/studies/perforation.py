@@ -12,7 +12,9 @@ perforation"), on the small coarse notched beam of tests/studies:
    rebound); its kinetic energy is at least (1/2) m |v|^2 of its mass and
    mean velocity (Cauchy-Schwarz) and, the plug moving nearly as one, at
    most 10% above it; the energy balance closes within
-   1% with the fragment's energy booked as eroded (the run's own books).
+   1% with the fragment's energy booked as eroded (the run's own books),
+   and the part that left with the fragments is reported apart as
+   "ejected" in summary.json and history.csv (the same number to 1e-9).
 2. ballistic-limit over [10, 90] m/s (tolerance 2 m/s), the range in which
    the limit is decided, completes with a bracket in SPH-only, FEM-only and
    hybrid modes: exit 0, width <= tol, the lower end holds and the upper end
@@ -49,6 +51,17 @@ for mode, extra in (("fem", ["fem/elements through thickness=8"]), ("sph", [])):
         t.check(f["mass"] > 0 and ke * (1 - 1e-12) <= f["kinetic_energy"] <= 1.1 * ke,
                 f"{mode}: fragment mass {f['mass']*1e3:.4f} g, kinetic energy "
                 f"{f['kinetic_energy']:.4f} J against (1/2) m v^2 = {ke:.4f} J")
+    # The energy that left with the fragments, apart (SPH: kinetic and
+    # internal; FE: the cells' internal energy), in summary.json and in the
+    # last history row.
+    ej = sum(f["internal_energy"] + (f["kinetic_energy"] if mode == "sph" else 0.)
+             for f in fr["list"])
+    h = t.history(folder)
+    t.check(abs(s["energy"]["ejected"] - ej) <= 1e-9 * ej and s["energy"]["ejected"] <=
+            s["energy"]["eroded"] and abs(h["ejected"][-1] - ej) <= 1e-9 * ej and
+            h["fragments"][-1] == fr["count"],
+            f"{mode}: ejected energy {s['energy']['ejected']:.4f} J (summary, history) = the "
+            f"fragments' {ej:.4f} J, part of the eroded {s['energy']['eroded']:.3f} J")
     t.check(abs(s["energy"]["balance_error"]) < 0.01,
             f"{mode}: energy balance error {s['energy']['balance_error']:.2e} < 1% "
             f"(eroded {s['energy']['eroded']:.3f} J)")

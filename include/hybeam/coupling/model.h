@@ -124,6 +124,15 @@ namespace hybeam
     /// Total linear momentum of FE nodes, free particles and striker [kg m/s].
     dealii::Tensor<1, dim>
     momentum() const;
+    /// The fragments retired so far, FE first, then SPH (docs/studies.md,
+    /// "Fragments and perforation").
+    std::vector<Fragment>
+    fragments() const;
+    /// The part of the eroded energy that left the model with them [J]: the
+    /// kinetic and internal energy of SPH fragments, the internal energy of
+    /// FE fragments (their nodes fly on and keep their kinetic energy).
+    double
+    ejected_energy() const;
 
     void
     save(std::ostream &out) const;
