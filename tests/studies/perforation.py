@@ -19,6 +19,9 @@ perforation"), on the small coarse notched beam of tests/studies:
    the limit is decided, completes with a bracket in SPH-only, FEM-only and
    hybrid modes: exit 0, width <= tol, the lower end holds and the upper end
    fails, and the 90 m/s run is a failure, not an error.
+3. sweep over the striker velocity (20 and 90 m/s, SPH-only): both points
+   complete; the 90 m/s point is a through crack with perforation, the
+   20 m/s point holds.
 """
 import csv
 import json
@@ -90,5 +93,22 @@ for mode in ("sph", "fem", "hybrid"):
     top = [r for r in rows if abs(float(r["velocity [m/s]"]) - V) < 1e-9]
     t.check(len(top) == 1 and top[0]["outcome"] == "fails",
             f"{mode}: the 90 m/s run is a failure outcome ({top[0]['outcome'] if top else 'missing'})")
-print(f"timings: punches {t1:.1f} s, searches {time.time() - START - t1:.1f} s")
+t2 = time.time() - START - t1
+
+out = os.path.join(t.SCRATCH, "sweep")
+subprocess.run(["rm", "-rf", out])
+p = subprocess.run([t.HYBEAM, "sweep", CASE, "--vary", "striker/velocity=20,90", "--jobs", "2",
+                    "--output", out, "--set", "mode=sph", "--set", "run/end time=0.0012"],
+                   capture_output=True, text=True, timeout=900)
+print(p.stdout[-400:], p.stderr[-800:])
+rows = []
+if p.returncode == 0:
+    with open(os.path.join(out, "small_notched_beam-sph-sweep", "sweep.csv"), newline="") as fh:
+        rows = {float(r["striker/velocity"]): r for r in csv.DictReader(fh)}
+t.check(p.returncode == 0 and len(rows) == 2 and all(r["run"] == "completed" for r in rows.values()),
+        f"sweep over 20 and 90 m/s: exit {p.returncode}, both points completed")
+t.check(rows and rows[90.0]["through_crack"] == "true" and rows[90.0]["perforation"] == "true" and
+        rows[20.0]["through_crack"] == "false",
+        "sweep: 90 m/s perforates with a through crack, 20 m/s holds")
+print(f"timings: punches {t1:.1f} s, searches {t2:.1f} s, sweep {time.time() - START - t1 - t2:.1f} s")
 t.finish()
