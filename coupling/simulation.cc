@@ -544,10 +544,6 @@ namespace hybeam
   {
     std::ostringstream where;
     where << " at step " << step_number << ", t = " << time << " s";
-    // A piece of the FE body cut off from the clamps that left the box is a
-    // fragment, not a fault: retired before the bounds are checked.
-    if (model.fe)
-      model.fe->retire_fragments(domain_lo, domain_hi);
     std::string problem;
     if (model.fe && !model.fe->fault().empty())
       problem = model.fe->fault();
@@ -560,7 +556,10 @@ namespace hybeam
                 (model.fe ? (model.sph ? "FE or SPH" : "FE") : "SPH") + " fields (kinetic energy " +
                 std::to_string(r.fe.kinetic + r.sph.kinetic) + ", internal energy " +
                 std::to_string(r.fe.internal + r.sph.internal) + ")";
-    else if (model.fe && !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty())
+    else if (model.fe && !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty() &&
+             // a piece cut off from the clamps is a fragment, not a fault
+             (model.fe->retire_fragments(domain_lo, domain_hi) == 0 ||
+              !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty()))
       problem += " (the body's bounding box enlarged by checks/domain margin = " +
                  internal::concat(checks.domain_margin) + " times its size)";
     else if (dt < settings.minimum_time_step_fraction * dt_initial)
@@ -957,8 +956,7 @@ namespace hybeam
     j["fragments"] = fragments_json(model);
     if (j["fragments"]["count"].get<std::size_t>() > 0)
       j["perforation"] = true; // a piece of the beam left it
-    j["residual_striker_velocity"] = json_number(model.striker.velocity[1]);
-    j["impact"]                    = impact_summary_json(impact, impact_state(impact));
+    j["impact"] = impact_summary_json(impact, impact_state(impact));
     if (model.geometry.kind == Geometry::Kind::rod)
       j["rod"] = rod_json(measure_rod(model));
     j["energy_partition"] = energy_partition_json(r, zones, zw);

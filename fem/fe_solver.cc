@@ -809,14 +809,12 @@ namespace hybeam
   FESolver<dim>::max_damage_and_plastic_strain() const
   {
     double dmax = 0., emax = 0.;
-    for (const auto &cd : cells)
-      for (const auto &s : cd.states)
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      for (unsigned int q = 0; q < n_q; ++q)
         {
-          dmax = std::max(dmax, s.damage);
-          emax = std::max(emax, s.eps_p);
+          dmax = std::max(dmax, point_damage(c, q));
+          emax = std::max(emax, cells[c].states[q].eps_p);
         }
-    if (nonlocal_on)
-      dmax = damage_nl.empty() ? 0. : *std::max_element(damage_nl.begin(), damage_nl.end());
     return {Utilities::MPI::max(dmax, comm), Utilities::MPI::max(emax, comm)};
   }
 
@@ -902,7 +900,7 @@ namespace hybeam
   unsigned int
   FESolver<dim>::retire_fragments(const Point<dim> &lo, const Point<dim> &hi)
   {
-    if (Utilities::MPI::n_mpi_processes(comm) > 1 || node_outside(lo, hi).empty())
+    if (Utilities::MPI::n_mpi_processes(comm) > 1)
       return 0;
     // Pieces: union of the intact cells that share a node.
     const std::size_t        nc = cells.size();
@@ -1225,13 +1223,7 @@ namespace hybeam
           damage_driver[n_own + k] = flat[nonlocal_import_from[k]];
       }
     // Only the rows within reach of a positive driver (the others are 0).
-    const auto &rows = nonlocal.active_rows(damage_driver.data());
-    team.parallel_for(
-      rows.size(),
-      [&](const std::size_t b, const std::size_t e) {
-        nonlocal.apply_rows(damage_driver.data(), damage_nl.data(), rows, b, e);
-      },
-      256);
+    nonlocal.average(damage_driver.data(), damage_nl.data(), team);
   }
 
   template class FESolver<2>;

@@ -1339,13 +1339,7 @@ namespace hybeam
     for (std::size_t i = 0; i < N; ++i)
       damage_driver[i] = states[i].damage;
     // Only the rows within reach of a positive driver (the others are 0).
-    const auto &rows = nonlocal.active_rows(damage_driver.data());
-    team.parallel_for(
-      rows.size(),
-      [&](const std::size_t b, const std::size_t e) {
-        nonlocal.apply_rows(damage_driver.data(), damage.data(), rows, b, e);
-      },
-      256);
+    nonlocal.average(damage_driver.data(), damage.data(), team);
   }
 
   // (1) Kernel values and gradient factors per pair at the current

@@ -68,8 +68,8 @@ for mode, extra in (("fem", ["fem/elements through thickness=8"]), ("sph", [])):
     t.check(abs(s["energy"]["balance_error"]) < 0.01,
             f"{mode}: energy balance error {s['energy']['balance_error']:.2e} < 1% "
             f"(eroded {s['energy']['eroded']:.3f} J)")
-    t.check(s["residual_striker_velocity"] < 0,
-            f"{mode}: residual striker velocity {s['residual_striker_velocity']:.2f} m/s")
+    t.check(s["striker_velocity"] < 0,
+            f"{mode}: residual striker velocity (striker_velocity) {s['striker_velocity']:.2f} m/s")
 t1 = time.time() - START
 
 TOL = 2.0

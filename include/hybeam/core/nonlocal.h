@@ -12,6 +12,8 @@
 // points that see each other through the material (not across a notch). The
 // weights depend on the reference positions alone and are computed once.
 
+#include <hybeam/core/thread_pool.h>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -66,6 +68,19 @@ namespace hybeam
                const std::vector<std::uint32_t> &rows,
                std::size_t                       b,
                std::size_t                       e) const;
+
+    /// One step's average: the active rows from @p driver, then apply_rows()
+    /// on them over the threads of @p team; the other rows of @p out keep
+    /// their value (0, as apply() gives them).
+    void
+    average(const double *driver, double *out, const ThreadTeam &team)
+    {
+      const auto &rows = active_rows(driver);
+      team.parallel_for(
+        rows.size(),
+        [&](const std::size_t b, const std::size_t e) { apply_rows(driver, out, rows, b, e); },
+        256);
+    }
 
     std::size_t
     n_rows() const

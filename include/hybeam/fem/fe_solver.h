@@ -297,8 +297,9 @@ namespace hybeam
     /// outside and that hold no fixed dof (a clamp), while another piece
     /// does. Their cells stop carrying stress (as eroded ones, but not
     /// counted as failed material), their internal energy goes to eroded,
-    /// their nodes fly on. Returns the number retired now. Collective; on
-    /// more than one rank it retires nothing (node_outside() reports them).
+    /// their nodes fly on. Returns the number retired now. For a step where
+    /// node_outside() found a node; not collective. On more than one rank
+    /// it retires nothing (node_outside() reports them).
     unsigned int
     retire_fragments(const dealii::Point<dim> &lo, const dealii::Point<dim> &hi);
     const std::vector<Fragment> &
