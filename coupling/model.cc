@@ -215,7 +215,8 @@ namespace hybeam
         if (!measured)
           dt_power = round6(dt_nodal);
         fe_calibration = round6(dt_power / dt_nodal);
-        dt_contact     = std::min(dt_contact, dt_power);
+        fe->set_flank_contact_time_step(dt_power);
+        dt_contact = std::min(dt_contact, dt_power);
         info << "FE mesh: " << fe->get_triangulation().n_global_active_cells() << " cells, "
              << fe->get_dof_handler().n_dofs() << " dofs, Q" << fe_params.degree
              << (!fe_params.reduced_quadrature ? "" :
@@ -223,7 +224,11 @@ namespace hybeam
                                            std::to_string(fe_params.hourglass_stiffness) + ")" :
                                          " (reduced quadrature)")
              << ", " << Utilities::MPI::n_mpi_processes(comm) << " rank(s), " << fe->n_threads()
-             << " element-loop thread(s); mass " << fe->total_mass() << " kg\n"
+             << " element-loop thread(s); mass " << fe->total_mass() << " kg"
+             << (fe->n_flank_nodes() > 0 ?
+                   "; notch flank contact on " + std::to_string(fe->n_flank_nodes()) + " nodes" :
+                   std::string())
+             << "\n"
              << "FE time step: element estimate min(l_sub/c) = " << dt_nodal << " s, ";
         if (measured)
           info << "power iteration 2/sqrt(lambda_max(M^-1 K)) = " << dt_power << " s\n";
@@ -543,7 +548,8 @@ namespace hybeam
   double
   Model<dim>::contact_energy() const
   {
-    return (striker.enabled ? striker.contact_energy : 0.) + (sph ? sph->contact_energy() : 0.);
+    return (striker.enabled ? striker.contact_energy : 0.) + (sph ? sph->contact_energy() : 0.) +
+           (fe ? fe->contact_energy() : 0.);
   }
 
   template <int dim>
@@ -570,6 +576,21 @@ namespace hybeam
       all = fe->retired_fragments();
     if (sph)
       all.insert(all.end(), sph->retired_fragments().begin(), sph->retired_fragments().end());
+    return all;
+  }
+
+  template <int dim>
+  std::vector<Fragment>
+  Model<dim>::detached_pieces() const
+  {
+    std::vector<Fragment> all;
+    if (fe)
+      all = fe->detached_pieces();
+    if (sph)
+      {
+        const auto pieces = sph->detached_pieces();
+        all.insert(all.end(), pieces.begin(), pieces.end());
+      }
     return all;
   }
 

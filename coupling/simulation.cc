@@ -387,11 +387,10 @@ namespace hybeam
     if (model.sph)
       r.sph = model.sph->energies();
     r.striker_kinetic = model.striker.enabled ? model.striker.kinetic_energy() : 0.;
-    r.contact         = (model.striker.enabled ? model.striker.contact_energy : 0.) +
-                (model.sph ? model.sph->contact_energy() : 0.);
-    r.coupling       = model.coupling ? model.sph->slave_stress_work() : 0.;
-    r.input          = model.initial_energy() + r.fe.external + r.sph.external;
-    const double now = r.fe.kinetic + r.fe.internal + r.fe.viscous + r.fe.eroded + r.sph.kinetic +
+    r.contact         = model.contact_energy();
+    r.coupling        = model.coupling ? model.sph->slave_stress_work() : 0.;
+    r.input           = model.initial_energy() + r.fe.external + r.sph.external;
+    const double now  = r.fe.kinetic + r.fe.internal + r.fe.viscous + r.fe.eroded + r.sph.kinetic +
                        r.sph.internal + r.sph.viscous + r.sph.eroded + r.striker_kinetic +
                        r.contact + r.coupling;
     // Relative to the largest input energy so far (the input of a
@@ -544,6 +543,16 @@ namespace hybeam
   {
     std::ostringstream where;
     where << " at step " << step_number << ", t = " << time << " s";
+    // An FE node outside the box on any rank: a piece cut off from the
+    // clamps is a fragment and retired (collective), anything else a fault.
+    std::string fe_outside;
+    if (model.fe)
+      {
+        fe_outside = model.fe->node_outside(domain_lo, domain_hi);
+        if (Utilities::MPI::max(fe_outside.empty() ? 0u : 1u, comm) > 0 &&
+            model.fe->retire_fragments(domain_lo, domain_hi) > 0)
+          fe_outside = model.fe->node_outside(domain_lo, domain_hi);
+      }
     std::string problem;
     if (model.fe && !model.fe->fault().empty())
       problem = model.fe->fault();
@@ -556,12 +565,11 @@ namespace hybeam
                 (model.fe ? (model.sph ? "FE or SPH" : "FE") : "SPH") + " fields (kinetic energy " +
                 std::to_string(r.fe.kinetic + r.sph.kinetic) + ", internal energy " +
                 std::to_string(r.fe.internal + r.sph.internal) + ")";
-    else if (model.fe && !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty() &&
-             // a piece cut off from the clamps is a fragment, not a fault
-             (model.fe->retire_fragments(domain_lo, domain_hi) == 0 ||
-              !(problem = model.fe->node_outside(domain_lo, domain_hi)).empty()))
-      problem += " (the body's bounding box enlarged by checks/domain margin = " +
-                 internal::concat(checks.domain_margin) + " times its size)";
+    else if (!fe_outside.empty())
+      problem = fe_outside + " (the body's bounding box enlarged by checks/domain margin = " +
+                internal::concat(checks.domain_margin) +
+                " times its size); the intact elements around it still tie it to a clamp, so "
+                "it is not a fragment";
     else if (dt < settings.minimum_time_step_fraction * dt_initial)
       {
         std::ostringstream s;
@@ -709,15 +717,14 @@ namespace hybeam
       return Json{json_number(points[0][0]), json_number(points[0][1])};
     }
 
-    // The retired fragments of the model: count, mass, kinetic energy, and
-    // each with its time, mass, velocity and energies.
+    // Fragments: each with its time, mass, mean velocity and energies; the
+    // count and the total mass and kinetic energy.
     template <int dim>
     Json
-    fragments_json(const Model<dim> &model)
+    fragment_list_json(const std::vector<Fragment> &all)
     {
-      const std::vector<Fragment> all  = model.fragments();
-      Json                        list = Json::array();
-      double                      mass = 0., kinetic = 0.;
+      Json   list = Json::array();
+      double mass = 0., kinetic = 0.;
       for (const Fragment &f : all)
         {
           mass += f.mass;
@@ -735,8 +742,20 @@ namespace hybeam
       return Json{{"count", all.size()},
                   {"mass", json_number(mass)},
                   {"kinetic_energy", json_number(kinetic)},
-                  {"ejected_energy", json_number(model.ejected_energy())},
                   {"list", list}};
+    }
+
+    // The retired fragments of the model, the energy that left with them,
+    // and the pieces that are detached but have not left the box
+    // ("detached", as they are at the end). Collective.
+    template <int dim>
+    Json
+    fragments_json(const Model<dim> &model)
+    {
+      Json j              = fragment_list_json<dim>(model.fragments());
+      j["ejected_energy"] = json_number(model.ejected_energy());
+      j["detached"]       = fragment_list_json<dim>(model.detached_pieces());
+      return j;
     }
 
     // The bounding box of @p points in x and y (zeros if there is none).
@@ -902,7 +921,8 @@ namespace hybeam
     const NumericalWork nw        = numerical_work(r);                            // collective
     const unsigned int  n_eroded_by_damage =
       model.fe ? model.fe->n_cells_eroded_by_damage() : 0; // collective
-    const ImpactEvidence impact = impact_evidence(r);       // collective
+    const ImpactEvidence impact    = impact_evidence(r);    // collective
+    const Json           fragments = fragments_json(model); // collective
     const double         wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_wall).count();
     if (!is_root)
@@ -953,7 +973,7 @@ namespace hybeam
     j["fe_cells"]      = model.fe ? model.fe->get_triangulation().n_global_active_cells() : 0;
     j["eroded_region"] = region_json(eroded);
     add_failure_summary(j, failure);
-    j["fragments"] = fragments_json(model);
+    j["fragments"] = fragments;
     if (j["fragments"]["count"].get<std::size_t>() > 0)
       j["perforation"] = true; // a piece of the beam left it
     j["impact"] = impact_summary_json(impact, impact_state(impact));
@@ -1016,7 +1036,7 @@ namespace hybeam
   // one-point Q1, 4 since the model writes its bodies in turn (FE, SPH,
   // striker) and then the coupling, 5 with the beam's peak kinetic energy
   // (the impact rule).
-  constexpr std::uint64_t checkpoint_magic = 0x48794265616d3035ULL; // "HyBeam05"
+  constexpr std::uint64_t checkpoint_magic = 0x48794265616d3036ULL; // "HyBeam06"
 
   // Checkpoint: one binary file per rank, written to a temporary name and
   // renamed, then meta.txt (step, time, ranks) written the same way by rank

@@ -20,6 +20,7 @@
 // loop over a group of cells as one body (the work arrays stay local, the
 // loops over the points are vectorised across the calls).
 
+#include <hybeam/core/exceptions.h>
 #include <hybeam/fem/fe_solver.h>
 
 #include <algorithm>
@@ -441,8 +442,62 @@ namespace hybeam
                   bst[nb] = &s.cells[c].states[q];
                 }
             }
-          if (nb > 0)
-            (jaw ? s.jaw_material : s.material).update_points(nb, b00, b01, b10, b11, dt, brr, bst);
+          if (nb == 0)
+            continue;
+          try
+            {
+              (jaw ? s.jaw_material : s.material)
+                .update_points(nb, b00, b01, b10, b11, dt, brr, bst);
+            }
+          catch (const NumericalFault &e)
+            {
+              // The update gives up at one of the points; the run stops
+              // after this step (FESolver::fault()). The message goes to
+              // the cell with the largest strain rate of the group.
+              unsigned int worst      = 0;
+              double       worst_rate = -1.;
+              for (unsigned int b = 0; b < nb; ++b)
+                {
+                  const double rate =
+                    std::abs(b00[b]) + std::abs(b01[b]) + std::abs(b10[b]) + std::abs(b11[b]);
+                  if (rate > worst_rate)
+                    worst = b, worst_rate = rate;
+                }
+              const std::size_t c = cell_of_point(c_first, c_last, bst[worst]);
+              material_fault(c, e);
+            }
+        }
+    }
+
+    /// The cell of the group [c_first, c_last) that holds the point state
+    /// @p st.
+    std::size_t
+    cell_of_point(const std::size_t         c_first,
+                  const std::size_t         c_last,
+                  const MaterialPointState *st) const
+    {
+      for (std::size_t c = c_first; c < c_last; ++c)
+        {
+          const auto &states = s.cells[c].states;
+          if (!states.empty() && st >= &states.front() && st <= &states.back())
+            return c;
+        }
+      return c_first;
+    }
+
+    /// Cell c's material update gave up (a NumericalFault of the point
+    /// update): its message is kept for the fault message of the step.
+    void
+    material_fault(const std::size_t c, const NumericalFault &e)
+    {
+      CellResult &res = s.cell_result[c];
+      if (!res.fault)
+        {
+          res.fault        = 2;
+          std::string text = e.what();
+          if (!text.empty() && text.back() == '.')
+            text.pop_back();
+          s.cell_fault_text[c] = text;
         }
     }
 
@@ -557,7 +612,15 @@ namespace hybeam
               for (unsigned int i = 0; i < dim; ++i)
                 for (unsigned int j = 0; j < dim; ++j)
                   L[i][j] = Lq[i][j][q];
-              mat.update(L, dt, 1. / J, st);
+              try
+                {
+                  mat.update(L, dt, 1. / J, st);
+                }
+              catch (const NumericalFault &e)
+                {
+                  material_fault(c, e);
+                  continue; // no force from this point; the run stops after this step
+                }
             }
           if (update_state && s.params.erosion && s.point_damage(c, q) >= s.params.erosion_damage)
             sums.erode = sums.by_damage = true;
@@ -742,7 +805,7 @@ namespace hybeam
                                          std::sqrt(res.q_speed * res.q_speed + c_wave * c_wave)));
           visc_power += res.viscous_power;
           if (res.fault && s.fault_message.empty())
-            s.fault_message = describe_fault(dofs, res);
+            s.fault_message = describe_fault(c, dofs, res);
           if (res.erode && update_state)
             {
               erode_cell(c, dofs, res);
@@ -766,9 +829,10 @@ namespace hybeam
         }
     }
 
-    /// The fault message of a cell with a point at J <= 0 or not finite.
+    /// The fault message of cell c: a point at J <= 0 or not finite, or a
+    /// material update that gave up.
     std::string
-    describe_fault(const unsigned int *dofs, const CellResult &res) const
+    describe_fault(const std::size_t c, const unsigned int *dofs, const CellResult &res) const
     {
       std::ostringstream out;
       Point<dim>         xc;
@@ -776,7 +840,9 @@ namespace hybeam
         for (unsigned int d = 0; d < dim; ++d)
           xc[d] +=
             (s.node_X[dofs[n * dim + d]][d] + u_in.local_element(dofs[n * dim + d])) / n_nodes;
-      if (std::isfinite(res.fault_J))
+      if (res.fault == 2)
+        out << s.cell_fault_text[c] << " in the element at x = " << xc;
+      else if (std::isfinite(res.fault_J))
         out << "inverted element (J = " << res.fault_J << ") at x = " << xc
             << " (fem/erosion = false)";
       else

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <istream>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <ostream>
 #include <sstream>
@@ -45,6 +46,10 @@ namespace hybeam
       prm.declare_entry("erosion", "true", Patterns::Bool(),
                         "Delete an element when the damage at one of its quadrature "
                         "points reaches the erosion damage (and when it inverts).");
+      prm.declare_entry("notch flank contact", "true", Patterns::Bool(),
+                        "Penalty contact between the two flanks of each notch (2D), so "
+                        "that a notch closed by the striker or by bending does not let one "
+                        "flank pass through the other (docs/theory_fem.md).");
       prm::declare_real(prm, "erosion damage", 1., 0.01, 1., "",
                         "Damage at which an element is eroded.");
       prm::declare_real(prm, "linear bulk viscosity", 0.06, 0., 10., "",
@@ -87,6 +92,7 @@ namespace hybeam
                          "element with hourglass control) is available in 2D only, and "
                          "dimension = 3; allowed in 3D: quadrature = full, or degree >= 2.");
       erosion             = prm.get_bool("erosion");
+      flank_contact       = prm.get_bool("notch flank contact");
       erosion_damage      = prm.get_double("erosion damage");
       linear_viscosity    = prm.get_double("linear bulk viscosity");
       quadratic_viscosity = prm.get_double("quadratic bulk viscosity");
@@ -133,6 +139,7 @@ namespace hybeam
     setup_cell_data();
     compute_mass();
     setup_boundary_dofs();
+    setup_flank_contact();
   }
 
   namespace
@@ -256,6 +263,7 @@ namespace hybeam
     }
     cell_force.assign(cells.size() * dofs_per_cell, 0.);
     cell_result.assign(cells.size(), CellResult());
+    cell_fault_text.assign(cells.size(), std::string());
     {
       const auto l2h = FETools::lexicographic_to_hierarchic_numbering<dim>(params.degree);
       lex_to_node.assign(l2h.begin(), l2h.end());
@@ -561,6 +569,7 @@ namespace hybeam
               f_ext.local_element(nd[d]) += f[d];
           }
       }
+    flank_contact_forces();
     f_ext.compress(VectorOperation::add);
 
     // Reactions on fixed dofs, external power of prescribed ones.
@@ -900,9 +909,39 @@ namespace hybeam
   unsigned int
   FESolver<dim>::retire_fragments(const Point<dim> &lo, const Point<dim> &hi)
   {
-    if (Utilities::MPI::n_mpi_processes(comm) > 1)
-      return 0;
-    // Pieces: union of the intact cells that share a node.
+    const std::vector<long long> piece_of = fragment_cells(&lo, &hi);
+    std::vector<double>          internal_here;
+    const std::vector<Fragment>  found = fragment_books(piece_of, internal_here);
+    for (std::size_t c = 0; c < cells.size(); ++c)
+      {
+        if (piece_of[c] < 0)
+          continue;
+        for (unsigned int q = 0; q < n_q; ++q)
+          eroded_plastic += cells[c].states[q].w_p * JxW[c * n_q + q];
+        if (one_point_hourglass)
+          viscous_work += hourglass[c].work; // stays in the numerical work
+        cells[c].eroded = true;
+        ++n_retired_cells;
+      }
+    for (const double e : internal_here)
+      eroded_energy += e; // this rank's part of the fragments' internal energy
+    fragments.insert(fragments.end(), found.begin(), found.end());
+    return static_cast<unsigned int>(found.size());
+  }
+
+  template <int dim>
+  std::vector<Fragment>
+  FESolver<dim>::detached_pieces() const
+  {
+    std::vector<double> internal_here;
+    return fragment_books(fragment_cells(nullptr, nullptr), internal_here);
+  }
+
+  template <int dim>
+  std::vector<long long>
+  FESolver<dim>::fragment_cells(const Point<dim> *lo, const Point<dim> *hi) const
+  {
+    // Pieces of this rank: union of the intact cells that share a node.
     const std::size_t        nc = cells.size();
     std::vector<std::size_t> parent(nc);
     std::iota(parent.begin(), parent.end(), 0);
@@ -911,9 +950,8 @@ namespace hybeam
         a = parent[a] = parent[parent[a]];
       return a;
     };
-    std::vector<long long> cell_of_node(u.locally_owned_size() +
-                                          u.get_partitioner()->n_ghost_indices(),
-                                        -1);
+    const unsigned int     n_own = u.locally_owned_size();
+    std::vector<long long> cell_of_node(n_local_dofs(), -1);
     for (std::size_t c = 0; c < nc; ++c)
       if (!cells[c].eroded)
         for (unsigned int k = 0; k < dofs_per_cell; k += dim)
@@ -929,63 +967,179 @@ namespace hybeam
     for (std::size_t c = 0; c < nc; ++c)
       for (unsigned int k = 0; k < dofs_per_cell; ++k)
         x_dof[cell_dofs[c * dofs_per_cell + k]] = cell_dofs[c * dofs_per_cell + k / dim * dim];
-    std::vector<unsigned char> anchored(nc, 0), outside(nc, 0);
+    std::vector<unsigned char> anchored(nc, 0), outside(nc, lo == nullptr ? 1 : 0);
     for (const unsigned int i : fixed_dofs)
       if (cell_of_node[x_dof[i]] >= 0)
         anchored[find(std::size_t(cell_of_node[x_dof[i]]))] = 1;
-    bool any_anchor = false;
-    for (std::size_t c = 0; c < nc; ++c)
-      any_anchor = any_anchor || anchored[c];
-    if (!any_anchor)
-      return 0;
-    for (unsigned int i = 0; i < u.locally_owned_size(); ++i)
+    for (unsigned int i = 0; i < n_own && lo != nullptr; ++i)
       {
         const unsigned int c = component_of_local[i];
         const double       x = node_X[i][c] + u.local_element(i);
         const long long    o = cell_of_node[x_dof[i]];
-        if ((x < lo[c] || x > hi[c]) && o >= 0)
+        if ((x < (*lo)[c] || x > (*hi)[c]) && o >= 0)
           outside[find(std::size_t(o))] = 1;
       }
-    unsigned int n_new = 0;
-    for (std::size_t root = 0; root < nc; ++root)
+    return pieces_across_ranks(cell_of_node, find, anchored, outside);
+  }
+
+  // Each fragment's sums over this rank's cells and owned nodes, then over
+  // the ranks: mass, momentum, kinetic and internal energy, cells.
+  template <int dim>
+  std::vector<Fragment>
+  FESolver<dim>::fragment_books(const std::vector<long long> &piece_of,
+                                std::vector<double>          &internal_here) const
+  {
+    unsigned int n = 0;
+    for (const long long p : piece_of)
+      n = std::max<unsigned int>(n, static_cast<unsigned int>(p + 1));
+    n                             = Utilities::MPI::max(n, comm);
+    constexpr unsigned int n_sums = 7;
+    std::vector<double>    sums(n_sums * n, 0.), total(n_sums * n, 0.);
+    // The fragment of each dof (+1), known to its owner also where only
+    // another rank's cells of the fragment hold it.
+    Vector tag(u);
+    tag = 0.;
+    for (std::size_t c = 0; c < cells.size(); ++c)
       {
-        if (!outside[root] || anchored[root] || find(root) != root)
+        if (piece_of[c] < 0)
           continue;
-        Fragment                   fr;
-        std::vector<unsigned char> counted(cell_of_node.size(), 0);
-        for (std::size_t c = 0; c < nc; ++c)
-          {
-            if (cells[c].eroded || find(c) != root)
-              continue;
-            for (unsigned int q = 0; q < n_q; ++q)
-              {
-                fr.internal += cells[c].states[q].w_int * JxW[c * n_q + q];
-                eroded_plastic += cells[c].states[q].w_p * JxW[c * n_q + q];
-              }
-            if (one_point_hourglass)
-              viscous_work += hourglass[c].work; // stays in the numerical work
-            for (unsigned int k = 0; k < dofs_per_cell; ++k)
-              {
-                const unsigned int i = cell_dofs[c * dofs_per_cell + k];
-                if (counted[i] || i >= u.locally_owned_size())
-                  continue;
-                counted[i]     = 1;
-                const double m = mass.local_element(i), vi = v.local_element(i);
-                fr.momentum[component_of_local[i]] += m * vi;
-                fr.kinetic += 0.5 * m * vi * vi;
-                if (component_of_local[i] == 0)
-                  fr.mass += m;
-              }
-            cells[c].eroded = true;
-            ++n_retired_cells;
-            ++fr.points;
-          }
-        fr.time = current_time;
-        eroded_energy += fr.internal;
-        fragments.push_back(fr);
-        ++n_new;
+        double *fs = &sums[n_sums * piece_of[c]];
+        for (unsigned int q = 0; q < n_q; ++q)
+          fs[5] += cells[c].states[q].w_int * JxW[c * n_q + q];
+        for (unsigned int k = 0; k < dofs_per_cell; ++k)
+          tag.local_element(cell_dofs[c * dofs_per_cell + k]) = double(piece_of[c] + 1);
+        fs[6] += 1.;
       }
-    return n_new;
+    tag.compress(VectorOperation::max);
+    for (unsigned int i = 0; i < u.locally_owned_size(); ++i)
+      if (tag.local_element(i) > 0.)
+        {
+          double      *fs = &sums[n_sums * (std::llround(tag.local_element(i)) - 1)];
+          const double m = mass.local_element(i), vi = v.local_element(i);
+          fs[1 + component_of_local[i]] += m * vi;
+          fs[4] += 0.5 * m * vi * vi;
+          if (component_of_local[i] == 0)
+            fs[0] += m;
+        }
+    internal_here.assign(n, 0.);
+    for (unsigned int f = 0; f < n; ++f)
+      internal_here[f] = sums[n_sums * f + 5];
+    if (n > 0)
+      Utilities::MPI::sum(sums, comm, total);
+    std::vector<Fragment> found(n);
+    for (unsigned int f = 0; f < n; ++f)
+      {
+        const double *fs = &total[n_sums * f];
+        Fragment     &fr = found[f];
+        fr.time          = current_time;
+        fr.mass          = fs[0];
+        for (unsigned int d = 0; d < dim; ++d)
+          fr.momentum[d] = fs[1 + d];
+        fr.kinetic  = fs[4];
+        fr.internal = fs[5];
+        fr.points   = static_cast<unsigned int>(std::llround(fs[6]));
+      }
+    return found;
+  }
+
+  // The pieces of all ranks joined where they share a node: every rank
+  // sends, per piece (root r of its cells, in increasing r), whether it
+  // holds a fixed dof, whether a node is outside the box, and the global
+  // numbers of its nodes that another rank may also hold (ghosts here, or
+  // owned here and ghosts there). Every rank joins them the same way, so
+  // the fragment numbers agree. A fragment: a joined piece with a node
+  // outside and no fixed dof while some piece has one. Collective.
+  template <int dim>
+  template <typename Find>
+  std::vector<long long>
+  FESolver<dim>::pieces_across_ranks(const std::vector<long long>     &cell_of_node,
+                                     Find                             &find,
+                                     const std::vector<unsigned char> &anchored,
+                                     const std::vector<unsigned char> &outside) const
+  {
+    const auto                &part  = *u.get_partitioner();
+    const unsigned int         n_own = u.locally_owned_size();
+    std::vector<unsigned char> shared(cell_of_node.size(), 0);
+    for (std::size_t i = n_own; i < shared.size(); ++i)
+      shared[i] = 1;
+    for (const auto &range : part.import_indices())
+      for (unsigned int i = range.first; i < range.second; ++i)
+        shared[i] = 1;
+    const std::size_t nc = cells.size();
+    // This rank's pieces and their rows [anchored, outside, n, keys...].
+    std::vector<long long>           piece_index(nc, -1);
+    std::vector<std::vector<double>> keys;
+    for (std::size_t c = 0; c < nc; ++c)
+      if (!cells[c].eroded && find(c) == c)
+        {
+          piece_index[c] = static_cast<long long>(keys.size());
+          keys.push_back({double(anchored[c]), double(outside[c])});
+        }
+    for (std::size_t i = 0; i < cell_of_node.size(); ++i)
+      if (cell_of_node[i] >= 0 && shared[i] && component_of_local[i] == 0)
+        keys[piece_index[find(std::size_t(cell_of_node[i]))]].push_back(
+          double(part.local_to_global(i)));
+    std::vector<double> rows;
+    for (const auto &k : keys)
+      {
+        rows.push_back(double(k.size() - 2));
+        rows.insert(rows.end(), k.begin(), k.end());
+      }
+    // Join: global piece ids in the order (rank, piece).
+    const auto                    all = Utilities::MPI::all_gather(comm, rows);
+    std::vector<std::size_t>      gparent;
+    std::vector<unsigned char>    ganchored, goutside;
+    std::vector<std::size_t>      first_of_rank;
+    std::map<double, std::size_t> piece_of_key;
+    const auto                    gfind = [&](std::size_t a) {
+      while (gparent[a] != a)
+        a = gparent[a] = gparent[gparent[a]];
+      return a;
+    };
+    for (const auto &r : all)
+      {
+        first_of_rank.push_back(gparent.size());
+        for (std::size_t k = 0; k < r.size();)
+          {
+            const std::size_t n  = static_cast<std::size_t>(r[k]);
+            const std::size_t id = gparent.size();
+            gparent.push_back(id);
+            ganchored.push_back(r[k + 1] > 0.);
+            goutside.push_back(r[k + 2] > 0.);
+            for (std::size_t j = 0; j < n; ++j)
+              {
+                const auto [it, fresh] = piece_of_key.emplace(r[k + 3 + j], id);
+                if (!fresh)
+                  {
+                    const std::size_t a = gfind(id), b = gfind(it->second);
+                    gparent[std::max(a, b)] = std::min(a, b);
+                  }
+              }
+            k += 3 + n;
+          }
+      }
+    bool any_anchor = false;
+    for (std::size_t id = 0; id < gparent.size(); ++id)
+      {
+        any_anchor           = any_anchor || ganchored[id];
+        ganchored[gfind(id)] = ganchored[gfind(id)] || ganchored[id];
+        goutside[gfind(id)]  = goutside[gfind(id)] || goutside[id];
+      }
+    // Fragment numbers in the order of their smallest piece id.
+    std::vector<long long> fragment_of(gparent.size(), -1);
+    long long              n_fragments = 0;
+    for (std::size_t id = 0; id < gparent.size() && any_anchor; ++id)
+      {
+        const std::size_t root = gfind(id);
+        if (goutside[root] && !ganchored[root] && fragment_of[root] < 0)
+          fragment_of[root] = n_fragments++;
+      }
+    const std::size_t      mine = first_of_rank[Utilities::MPI::this_mpi_process(comm)];
+    std::vector<long long> piece_of(nc, -1);
+    for (std::size_t c = 0; c < nc; ++c)
+      if (!cells[c].eroded)
+        piece_of[c] = fragment_of[gfind(mine + std::size_t(piece_index[find(c)]))];
+    return piece_of;
   }
 
   template <int dim>
@@ -1069,7 +1223,7 @@ namespace hybeam
       }
     for (const double x :
          {dt_critical, viscous_work, eroded_energy, external_work, eroded_plastic, current_time,
-          internal_energy_local, plastic_energy_local, first_erosion})
+          internal_energy_local, plastic_energy_local, first_erosion, flank_energy})
       put(out, x);
     put(out, n_eroded);
     put(out, n_eroded_by_damage);
@@ -1100,7 +1254,8 @@ namespace hybeam
         r.raw(cd.states.data(), cd.states.size());
       }
     for (double *x : {&dt_critical, &viscous_work, &eroded_energy, &external_work, &eroded_plastic,
-                      &current_time, &internal_energy_local, &plastic_energy_local, &first_erosion})
+                      &current_time, &internal_energy_local, &plastic_energy_local, &first_erosion,
+                      &flank_energy})
       r.value(*x);
     r.value(n_eroded);
     r.value(n_eroded_by_damage);

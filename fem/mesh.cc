@@ -29,6 +29,11 @@ namespace hybeam
                       "Growth ratio of the element length per element away from a fine zone.");
     prm.declare_entry("refine at supports", "true", dealii::Patterns::Bool(),
                       "Use the fine element size next to the supports, where beams tear.");
+    prm.declare_entry("elements across v notch", "4", dealii::Patterns::Integer(0, 64),
+                      "Elements along the face across the width of a V notch in the FE "
+                      "mesh (at most the fine size), graded to the fine size beside it; "
+                      "fewer leave slivers at the root that set the time step and fold "
+                      "when the notch is pressed. 0: the fine size.");
   }
 
   void
@@ -39,6 +44,7 @@ namespace hybeam
     coarse_element_size        = prm.get_double("coarse element size");
     grading                    = prm.get_double("grading");
     refine_at_supports         = prm.get_bool("refine at supports");
+    elements_across_v_notch    = prm.get_integer("elements across v notch");
   }
 
   std::vector<double>
@@ -46,17 +52,21 @@ namespace hybeam
                const std::vector<std::pair<double, double>> &fine_zones,
                const double                                  fine,
                const double                                  coarse,
-               const double                                  grading)
+               const double                                  grading,
+               const std::vector<SizedZone>                 &sized_zones)
   {
-    // Element size as a function of x: fine inside a zone, growing
+    // Element size as a function of x: a zone's size inside it, growing
     // linearly (a geometric series of ratio `grading`) with the distance.
     auto size = [&](const double x) {
-      double dist = 1e300;
+      const auto dist = [x](const double lo, const double hi) {
+        return x < lo ? lo - x : (x > hi ? x - hi : 0.);
+      };
+      double h = coarse;
       for (const auto &z : fine_zones)
-        dist = std::min(dist, x < z.first ? z.first - x : (x > z.second ? x - z.second : 0.));
-      if (fine_zones.empty())
-        return coarse;
-      return std::min(coarse, fine + (grading - 1.) * dist);
+        h = std::min(h, fine + (grading - 1.) * dist(z.first, z.second));
+      for (const auto &z : sized_zones)
+        h = std::min(h, z.size + (grading - 1.) * dist(z.lo, z.hi));
+      return h;
     };
     std::vector<double> lines = {breakpoints.front()};
     for (unsigned int i = 0; i + 1 < breakpoints.size(); ++i)
@@ -375,10 +385,22 @@ namespace hybeam
           for (const double s : {-0.5 * g.span, 0.5 * g.span})
             zones.emplace_back(s - 0.5 * h, s + 0.5 * h);
       }
+    std::vector<SizedZone> v_notch_zones;
     for (const auto &n : g.notches)
       if (n.face == Notch::Face::bottom || n.face == Notch::Face::top)
-        zones.emplace_back(n.position - 0.5 * n.width - 0.5 * h,
-                           n.position + 0.5 * n.width + 0.5 * h);
+        {
+          zones.emplace_back(n.position - 0.5 * n.width - 0.5 * h,
+                             n.position + 0.5 * n.width + 0.5 * h);
+          // A V notch in the FE body (not in an SPH window): its own columns.
+          const double yc      = n.face == Notch::Face::bottom ? 0. : h;
+          bool         in_hole = false;
+          for (const auto &b : holes)
+            in_hole = in_hole || (n.position >= b.x0 && n.position <= b.x1 && yc >= b.y0 - 1e-12 &&
+                                  yc <= b.y1 + 1e-12);
+          if (n.shape == Notch::Shape::v && mp.elements_across_v_notch > 0 && !in_hole)
+            v_notch_zones.push_back({n.position - 0.5 * n.width, n.position + 0.5 * n.width,
+                                     std::min(fine, n.width / mp.elements_across_v_notch)});
+        }
     for (const auto &b : holes)
       {
         xb.push_back(b.x0);
@@ -393,7 +415,8 @@ namespace hybeam
     for (const double x : xb)
       if (x >= g.x_min() - 1e-12 && x <= g.x_max() + 1e-12)
         xb_in.push_back(x);
-    const std::vector<double> x_lines = graded_lines(xb_in, zones, fine, coarse, mp.grading);
+    const std::vector<double> x_lines =
+      graded_lines(xb_in, zones, fine, coarse, mp.grading, v_notch_zones);
 
     // Along y: uniform through the thickness, lines at notch depths and
     // window edges; jaw blocks above and below.

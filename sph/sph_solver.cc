@@ -2031,20 +2031,13 @@ namespace hybeam
     if (anchored || !any_anchor)
       return false;
     std::sort(piece.begin(), piece.end()); // sums in particle order
-    Fragment fr;
-    fr.time        = current_time;
-    double plastic = 0.;
+    const Fragment fr      = piece_books(piece);
+    double         plastic = 0.;
     for (const std::size_t i : piece)
       {
         if (kind(i) != Kind::free)
           continue;
-        fr.mass += m[i];
-        for (unsigned int d = 0; d < dim; ++d)
-          fr.momentum[d] += m[i] * v[i][d];
-        fr.kinetic += 0.5 * m[i] * v[i].norm_square();
-        fr.internal += m[i] / rho0 * states[i].w_int;
         plastic += m[i] / rho0 * states[i].w_p;
-        ++fr.points;
         kinds[i]   = static_cast<unsigned char>(Kind::fixed);
         v[i]       = Tensor<1, dim>();
         f_total[i] = Tensor<1, dim>();
@@ -2055,6 +2048,85 @@ namespace hybeam
     fragments.push_back(fr);
     x_at_build.clear(); // the lists skip fixed-fixed pairs: rebuild next step
     return true;
+  }
+
+  // The books of a piece (its free particles, in the order given): mass,
+  // momentum, kinetic and internal energy, now.
+  template <int dim>
+  Fragment
+  SPHSolver<dim>::piece_books(const std::vector<std::size_t> &piece) const
+  {
+    Fragment fr;
+    fr.time = current_time;
+    for (const std::size_t i : piece)
+      {
+        if (kind(i) != Kind::free)
+          continue;
+        fr.mass += m[i];
+        for (unsigned int d = 0; d < dim; ++d)
+          fr.momentum[d] += m[i] * v[i][d];
+        fr.kinetic += 0.5 * m[i] * v[i].norm_square();
+        fr.internal += m[i] / rho0 * states[i].w_int;
+        ++fr.points;
+      }
+    return fr;
+  }
+
+  template <int dim>
+  std::vector<Fragment>
+  SPHSolver<dim>::detached_pieces() const
+  {
+    if (params.neighbours != Neighbours::pseudo_spring)
+      return {}; // no springs: no pieces to tell apart
+    const std::size_t N      = n_particles();
+    const auto        anchor = [&](const std::size_t i) {
+      return kind(i) == Kind::slave || (kind(i) == Kind::fixed && wall(i));
+    };
+    // label: -2 reached from an anchor, -1 not yet, >= 0 the piece.
+    std::vector<long long>   label(N, -1);
+    std::vector<std::size_t> stack;
+    const auto               flood = [&](const long long id, std::vector<std::size_t> *piece) {
+      while (!stack.empty())
+        {
+          const std::size_t i = stack.back();
+          stack.pop_back();
+          if (piece)
+            piece->push_back(i);
+          for (std::uint32_t en = inc_offset[i]; en < inc_offset[i + 1]; ++en)
+            {
+              const std::uint32_t k = inc_entry[en] & index_mask;
+              const std::size_t   j = pair_i[k] == i ? pair_j[k] : pair_i[k];
+              if (pair_f[k] > 0. && label[j] == -1)
+                {
+                  label[j] = id;
+                  stack.push_back(j);
+                }
+            }
+        }
+    };
+    for (std::size_t i = 0; i < N; ++i)
+      if (anchor(i))
+        {
+          label[i] = -2;
+          stack.push_back(i);
+        }
+    if (stack.empty())
+      return {};
+    flood(-2, nullptr);
+    std::vector<Fragment> pieces;
+    for (std::size_t i0 = 0; i0 < N; ++i0)
+      {
+        if (label[i0] != -1 || kind(i0) != Kind::free)
+          continue;
+        const auto               id = static_cast<long long>(pieces.size());
+        std::vector<std::size_t> piece;
+        label[i0] = id;
+        stack.push_back(i0);
+        flood(id, &piece);
+        std::sort(piece.begin(), piece.end()); // sums in particle order
+        pieces.push_back(piece_books(piece));
+      }
+    return pieces;
   }
 
   // (6) Striker contact (free particles; serial, in particle order: the

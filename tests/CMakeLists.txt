@@ -125,7 +125,7 @@ set(_not_sanitize_label
   sph.test_sph_waves
   fem.cantilever fem.clamped_beam fem.jaw_clamp fem.notched_beam_failure fem.threads
   fem.one_point_q1 fem.clamped_beam_perfectly_plastic fem.three_d_cantilever fem.taylor_bar
-  coupling.notched_beam coupling.three_modes coupling.vibration
+  fem.notch_under_striker coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes
   studies.finished_impacts studies.compare_can_fail studies.tables_and_progress
   studies.perforation robustness.kill9_restart)

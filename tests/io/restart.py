@@ -32,7 +32,7 @@ def old_format_check(case_file, B, args):
     name = os.path.join(C, "checkpoint", f"rank-0-step-{step}.bin")
     with open(name, "r+b") as f:
         magic = f.read(8)
-        check(magic == b"50maeByH", f"the checkpoint starts with the magic HyBeam05 ({magic!r})")
+        check(magic == b"60maeByH", f"the checkpoint starts with the magic HyBeam06 ({magic!r})")
         f.seek(0)
         f.write(b"40maeByH")
     before = open(os.path.join(C, "history.csv")).read()

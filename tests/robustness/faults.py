@@ -12,7 +12,8 @@ has the rows up to the fault, summary.json says "numerical fault". An SPH
 run with a NaN injected stops the same way, and so do the two FE faults on
 two MPI ranks (one checkpoint file per rank). Then the other faults, each
 from a real run: an inverted element, an FE node and an SPH particle outside
-the domain bounds, the energy balance error past its stop threshold (and the
+the domain bounds (a body still tied to its clamps, so not a fragment:
+the message says so), the energy balance error past its stop threshold (and the
 warning threshold alone, which warns once and goes on). A last step cut short
 to end at run/end time is not a collapse."""
 import json
@@ -110,9 +111,9 @@ for name, prm, sets, words in [
          ["inverted element (J = -", "fem/erosion = false", "step 1"]),
         ("fe_bounds", CLAMPED, ["checks/domain margin=0.001", "run/end time=0.0005"],
          ["FE node with reference position", "outside the domain bounds",
-          "checks/domain margin = 0.001"]),
+          "checks/domain margin = 0.001", "still tie it to a clamp, so it is not a fragment"]),
         ("sph_bounds", SPH, ["sph/domain margin=0.0001", "run/end time=0.0002"],
-         ["sph: particle", "left the domain bounds"]),
+         ["sph: particle", "left the domain bounds", "still tie it to an anchor"]),
         ("sph_bounds_checks", SPH, ["checks/domain margin=0.0005", "run/end time=0.0002"],
          ["sph: particle", "left the domain bounds"]),
         ("energy_stop", BAR, ["checks/energy error warning=0.02", "checks/energy error stop=0.03"],

@@ -82,6 +82,13 @@ TEST(SPHFragments, DetachedPieceIsRetiredWithItsMomentumAndEnergy)
   Solver    &s       = t.s;
   const auto p_start = s.momentum();
   EXPECT_NEAR(p_start[0], t.piece_mass * t.v0[0], 1e-12 * t.piece_mass * t.v0[0]);
+  // Before it leaves the box the piece is listed as detached, with its books.
+  const auto detached = s.detached_pieces();
+  ASSERT_EQ(detached.size(), 1u);
+  EXPECT_NEAR(detached[0].mass, t.piece_mass, 1e-12 * t.piece_mass);
+  for (unsigned int d = 0; d < 2; ++d)
+    EXPECT_NEAR(detached[0].momentum[d], t.piece_mass * t.v0[d],
+                1e-12 * t.piece_mass * t.v0.norm());
   double               before_kinetic = 0., before_eroded = 0.;
   dealii::Tensor<1, 2> before_p;
   bool                 retired = false;
@@ -115,6 +122,7 @@ TEST(SPHFragments, DetachedPieceIsRetiredWithItsMomentumAndEnergy)
   EXPECT_NEAR(e.kinetic + f.kinetic, before_kinetic, 1e-9 * ke);
   EXPECT_NEAR(e.eroded - before_eroded, f.kinetic + f.internal, 1e-9 * ke);
   EXPECT_EQ(s.n_removed_particles(), f.points);
+  EXPECT_TRUE(s.detached_pieces().empty()) << "a retired piece is no longer detached";
 }
 
 TEST(SPHFragments, BodyThatRunsAwayWithItsAnchorIsAFault)
@@ -124,6 +132,7 @@ TEST(SPHFragments, BodyThatRunsAwayWithItsAnchorIsAFault)
   // bounds still tied to its anchors. That is a fault, not a fragment.
   TwoPieces t(true);
   Solver   &s = t.s;
+  EXPECT_TRUE(s.detached_pieces().empty()) << "the one piece is tied to its anchors";
   for (std::size_t i = 0; i < s.n_particles(); ++i)
     s.set_velocity(i, t.v0);
   sph_test::RunControl control;

@@ -128,6 +128,10 @@ namespace hybeam
     /// "Fragments and perforation").
     std::vector<Fragment>
     fragments() const;
+    /// The pieces cut off from every anchor that have not left the box (not
+    /// retired), as they are now, FE first. Collective.
+    std::vector<Fragment>
+    detached_pieces() const;
     /// The part of the eroded energy that left the model with them [J]: the
     /// kinetic and internal energy of SPH fragments, the internal energy of
     /// FE fragments (their nodes fly on and keep their kinetic energy).

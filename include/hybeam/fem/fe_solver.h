@@ -14,6 +14,7 @@
 #include <hybeam/core/nonlocal.h>
 #include <hybeam/core/striker.h>
 #include <hybeam/core/thread_pool.h>
+#include <hybeam/fem/flank_contact.h>
 #include <hybeam/fem/mesh.h>
 
 #include <algorithm>
@@ -52,6 +53,7 @@ namespace hybeam
       bool         reduced_quadrature = false;
       double hourglass_stiffness = 1.; ///< one-point Q1: multiple of the exact bending stiffness
       bool   erosion             = true;
+      bool   flank_contact       = true; ///< notch flank contact (2D)
       double erosion_damage      = 1.;
       double linear_viscosity    = 0.06;
       double quadratic_viscosity = 1.2;
@@ -297,15 +299,41 @@ namespace hybeam
     /// outside and that hold no fixed dof (a clamp), while another piece
     /// does. Their cells stop carrying stress (as eroded ones, but not
     /// counted as failed material), their internal energy goes to eroded,
-    /// their nodes fly on. Returns the number retired now. For a step where
-    /// node_outside() found a node; not collective. On more than one rank
-    /// it retires nothing (node_outside() reports them).
+    /// their nodes fly on. Returns the number retired now (the same on every
+    /// rank). For a step where node_outside() found a node on some rank;
+    /// collective: pieces are joined across the ranks where they share a
+    /// node.
     unsigned int
     retire_fragments(const dealii::Point<dim> &lo, const dealii::Point<dim> &hi);
     const std::vector<Fragment> &
     retired_fragments() const
     {
       return fragments;
+    }
+    /// The pieces that no intact cell ties to a fixed dof any more but that
+    /// have not left the box (not retired), as fragments of now (the same
+    /// list on every rank). Collective.
+    std::vector<Fragment>
+    detached_pieces() const;
+    /// The notch flank contact's penalty: k = 0.1 m (2 / @p dt)^2 for a
+    /// node of mass m, as the striker's default (set by the model with the
+    /// FE stability limit at the start).
+    void
+    set_flank_contact_time_step(const double dt)
+    {
+      flank_scale = 0.1 * 4. / (dt * dt);
+    }
+    /// Stored energy of the notch flank contact penalty [J] (the whole body).
+    double
+    contact_energy() const
+    {
+      return flank_energy;
+    }
+    /// Nodes on notch flanks that the flank contact checks (all ranks).
+    std::size_t
+    n_flank_nodes() const
+    {
+      return flanks.n_nodes();
     }
     /// Whether a numerical fault was found in the last compute_forces():
     /// message empty if none.
@@ -342,6 +370,31 @@ namespace hybeam
     compute_mass();
     void
     setup_boundary_dofs();
+    /// The flank segments and nodes of the notches (fem/fe_flank_contact.cc).
+    void
+    setup_flank_contact();
+    /// Adds the flank contact forces to f_ext and sets flank_energy.
+    void
+    flank_contact_forces();
+    /// The fragment index of every local cell (-1: none): pieces without a
+    /// fixed dof (while another piece has one) of which a node lies outside
+    /// [*lo, *hi], or all of them for @p lo null. Collective.
+    std::vector<long long>
+    fragment_cells(const dealii::Point<dim> *lo, const dealii::Point<dim> *hi) const;
+    /// The fragments of @p piece_of (fragment_cells()), summed over the
+    /// ranks, and this rank's part of each one's internal energy. Collective.
+    std::vector<Fragment>
+    fragment_books(const std::vector<long long> &piece_of,
+                   std::vector<double>          &internal_here) const;
+    /// fragment_cells(): the fragment index of every local cell (-1: not
+    /// retired) from this rank's pieces (roots by @p find) joined across
+    /// the ranks. Collective.
+    template <typename Find>
+    std::vector<long long>
+    pieces_across_ranks(const std::vector<long long>     &cell_of_node,
+                        Find                             &find,
+                        const std::vector<unsigned char> &anchored,
+                        const std::vector<unsigned char> &outside) const;
     void
     internal_forces(double        dt,
                     bool          update_state,
@@ -437,14 +490,17 @@ namespace hybeam
       double length2   = 0.; ///< (element length)^2 of this step
       /// Largest bulk-viscosity speed c1 c + c2 l |tr D| of its points in
       /// compression (0 in tension) [m/s]: lowers the stable step.
-      double        q_speed  = 0.;
-      double        fault_J  = 0.; ///< J at the first failed point
+      double q_speed = 0.;
+      double fault_J = 0.; ///< J at the first failed point
+      /// fault: 1 a point with J <= 0 or not finite, 2 the material update gave up
       unsigned char computed = 0, erode = 0, fault = 0;
       unsigned char erode_by_damage = 0; ///< erode: by damage, not by inversion
     };
-    ThreadTeam                team;
-    std::vector<double>       cell_force;  ///< [cell][n_dofs] scratch of the element loop
-    std::vector<CellResult>   cell_result; ///< [cell] scratch of the element loop
+    ThreadTeam              team;
+    std::vector<double>     cell_force;  ///< [cell][n_dofs] scratch of the element loop
+    std::vector<CellResult> cell_result; ///< [cell] scratch of the element loop
+    /// [cell] the message of a material update that gave up (CellResult::fault 2)
+    std::vector<std::string>  cell_fault_text;
     std::vector<unsigned int> lex_to_node; ///< lexicographic -> FE_Q node index
 
     // Boundary dofs (local indices): fixed, prescribed, contact candidates.
@@ -454,8 +510,16 @@ namespace hybeam
     std::vector<unsigned int>  prescribed_component;
     std::vector<double> prescribed_reaction; ///< R = f_int - f_ext at the last force evaluation
     bool has_prescribed = false; ///< prescribed dofs on any rank (the work sum is collective)
-    std::vector<unsigned int>       contact_nodes; ///< local index of the x dof of a surface node
-    std::vector<dealii::Point<dim>> node_X;        ///< reference position of every local dof's node
+    std::vector<unsigned int> contact_nodes; ///< local index of the x dof of a surface node
+    // Notch flank contact: the flank nodes of all ranks (FlankContact's
+    // order), the local x dof of those this rank owns (invalid otherwise),
+    // their masses, the penalty scale f (2/dt)^2 and the stored energy.
+    FlankContact                    flanks;
+    std::vector<unsigned int>       flank_local;
+    std::vector<double>             flank_mass;
+    double                          flank_scale  = 0.;
+    double                          flank_energy = 0.;
+    std::vector<dealii::Point<dim>> node_X; ///< reference position of every local dof's node
     std::vector<unsigned char>      component_of_local; ///< vector component of each local dof
     std::vector<std::array<unsigned int, dim>>
            node_dofs; ///< by component-0 dof: all dofs of the node

@@ -49,6 +49,7 @@ namespace hybeam
     double       coarse_element_size        = 0.; ///< 0: 4 x fine
     double       grading                    = 1.2;
     bool         refine_at_supports         = true;
+    unsigned int elements_across_v_notch    = 4; ///< 0: the fine size
 
     static void
     declare_parameters(dealii::ParameterHandler &prm);
@@ -56,17 +57,25 @@ namespace hybeam
     parse_parameters(dealii::ParameterHandler &prm);
   };
 
+  /// An interval [lo, hi] of x with its own element size.
+  struct SizedZone
+  {
+    double lo, hi, size;
+  };
+
   /**
    * 1D grid lines between @p breakpoints (all kept as lines) with a size
-   * that is @p fine inside the @p fine_zones, grows by the factor @p grading
-   * per element away from them, and never exceeds @p coarse.
+   * that is @p fine inside the @p fine_zones (and a zone's own size inside
+   * the @p sized_zones), grows by the factor @p grading per element away
+   * from them, and never exceeds @p coarse.
    */
   std::vector<double>
   graded_lines(const std::vector<double>                    &breakpoints,
                const std::vector<std::pair<double, double>> &fine_zones,
                double                                        fine,
                double                                        coarse,
-               double                                        grading);
+               double                                        grading,
+               const std::vector<SizedZone>                 &sized_zones = {});
 
   /**
    * Build the FE mesh of the body: structured quadrilaterals (hexahedra in

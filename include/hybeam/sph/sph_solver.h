@@ -504,6 +504,12 @@ namespace hybeam
     {
       return fragments;
     }
+    /// The pieces of free particles that no intact spring ties to an
+    /// anchor (a wall particle of a clamp, a slave) any more but that have
+    /// not left the box, as fragments of now (single particles included;
+    /// none without pseudo-springs).
+    std::vector<Fragment>
+    detached_pieces() const;
     /// Number of rebuilds of the neighbour / contact candidate lists so far.
     unsigned int
     n_neighbour_rebuilds() const
@@ -620,6 +626,8 @@ namespace hybeam
     gather_forces();
     bool
     retire_fragment(std::size_t i);
+    Fragment
+    piece_books(const std::vector<std::size_t> &piece) const;
     void
     add_striker_contact(Striker *striker);
     void
