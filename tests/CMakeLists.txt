@@ -118,14 +118,15 @@ endforeach()
 # restarts, 2.5 minutes there) checks what the write path leaves on disk; the
 # sanitizers see that path in io.safe_writes, io.restart_case, io.restart and
 # robustness.kill9. studies.perforation (three ballistic-limit searches)
-# is left out; the retirement of fragments stays under the sanitizers in
-# sph.test_sph_fragments. `ctest -LE slow` in the sanitized build runs
+# and fem.fragments_mpi (three FE punches, on 1, 2 and 3 ranks) are left
+# out; the retirement of fragments stays under the sanitizers in
+# sph.test_sph_fragments, the FE notch work in unit.test_flank_contact. `ctest -LE slow` in the sanitized build runs
 # them all.
 set(_not_sanitize_label
   sph.test_sph_waves
   fem.cantilever fem.clamped_beam fem.jaw_clamp fem.notched_beam_failure fem.threads
   fem.one_point_q1 fem.clamped_beam_perfectly_plastic fem.three_d_cantilever fem.taylor_bar
-  fem.notch_under_striker coupling.notched_beam coupling.three_modes coupling.vibration
+  fem.notch_under_striker fem.fragments_mpi coupling.notched_beam coupling.three_modes coupling.vibration
   studies.sweep_notch_depth studies.failure_modes
   studies.finished_impacts studies.compare_can_fail studies.tables_and_progress
   studies.perforation robustness.kill9_restart)
