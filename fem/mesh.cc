@@ -48,13 +48,14 @@ namespace hybeam
   }
 
   std::vector<double>
-  graded_lines(const std::vector<double>                    &breakpoints,
-               const std::vector<std::pair<double, double>> &fine_zones,
-               const double                                  fine,
-               const double                                  coarse,
-               const double                                  grading,
-               const std::vector<SizedZone>                 &sized_zones)
+  graded_lines(const std::vector<double>    &breakpoints,
+               const std::vector<SizedZone> &zones,
+               const double                  coarse,
+               const double                  grading)
   {
+    double finest = coarse;
+    for (const auto &z : zones)
+      finest = std::min(finest, z.size);
     // Element size as a function of x: a zone's size inside it, growing
     // linearly (a geometric series of ratio `grading`) with the distance.
     auto size = [&](const double x) {
@@ -62,9 +63,7 @@ namespace hybeam
         return x < lo ? lo - x : (x > hi ? x - hi : 0.);
       };
       double h = coarse;
-      for (const auto &z : fine_zones)
-        h = std::min(h, fine + (grading - 1.) * dist(z.first, z.second));
-      for (const auto &z : sized_zones)
+      for (const auto &z : zones)
         h = std::min(h, z.size + (grading - 1.) * dist(z.lo, z.hi));
       return h;
     };
@@ -81,7 +80,7 @@ namespace hybeam
             s[k]            = s[k - 1] + 0.5 * (x1 - x0) * (1. / size(x0) + 1. / size(x1));
           }
         HYBEAM_CHECK_INPUT(s.back() < 1e6, "the FE mesh would need about ", s.back(),
-                           " elements between x = ", a, " and ", b, " m (element size ", fine,
+                           " elements between x = ", a, " and ", b, " m (element size ", finest,
                            " to ", coarse,
                            " m); at most 1e6 along the beam are allowed. Check the "
                            "geometry sizes and fem/fine element size, fem/coarse element size.");
@@ -376,21 +375,20 @@ namespace hybeam
 
     // Along x: lines at every breakpoint, fine zones around the impact
     // point, the notches, the supports and the SPH windows.
-    std::vector<double>                    xb = g.x_breakpoints();
-    std::vector<std::pair<double, double>> zones;
+    std::vector<double>    xb = g.x_breakpoints();
+    std::vector<SizedZone> zones;
     if (g.kind == Geometry::Kind::beam)
       {
-        zones.emplace_back(impact_x - impact_half_width - h, impact_x + impact_half_width + h);
+        zones.push_back({impact_x - impact_half_width - h, impact_x + impact_half_width + h, fine});
         if (mp.refine_at_supports)
           for (const double s : {-0.5 * g.span, 0.5 * g.span})
-            zones.emplace_back(s - 0.5 * h, s + 0.5 * h);
+            zones.push_back({s - 0.5 * h, s + 0.5 * h, fine});
       }
-    std::vector<SizedZone> v_notch_zones;
     for (const auto &n : g.notches)
       if (n.face == Notch::Face::bottom || n.face == Notch::Face::top)
         {
-          zones.emplace_back(n.position - 0.5 * n.width - 0.5 * h,
-                             n.position + 0.5 * n.width + 0.5 * h);
+          zones.push_back(
+            {n.position - 0.5 * n.width - 0.5 * h, n.position + 0.5 * n.width + 0.5 * h, fine});
           // A V notch in the FE body (not in an SPH window): its own columns.
           const double yc      = n.face == Notch::Face::bottom ? 0. : h;
           bool         in_hole = false;
@@ -398,14 +396,14 @@ namespace hybeam
             in_hole = in_hole || (n.position >= b.x0 && n.position <= b.x1 && yc >= b.y0 - 1e-12 &&
                                   yc <= b.y1 + 1e-12);
           if (n.shape == Notch::Shape::v && mp.elements_across_v_notch > 0 && !in_hole)
-            v_notch_zones.push_back({n.position - 0.5 * n.width, n.position + 0.5 * n.width,
-                                     std::min(fine, n.width / mp.elements_across_v_notch)});
+            zones.push_back({n.position - 0.5 * n.width, n.position + 0.5 * n.width,
+                             std::min(fine, n.width / mp.elements_across_v_notch)});
         }
     for (const auto &b : holes)
       {
         xb.push_back(b.x0);
         xb.push_back(b.x1);
-        zones.emplace_back(b.x0 - h, b.x1 + h);
+        zones.push_back({b.x0 - h, b.x1 + h, fine});
       }
     std::sort(xb.begin(), xb.end());
     xb.erase(std::unique(xb.begin(), xb.end(),
@@ -415,8 +413,7 @@ namespace hybeam
     for (const double x : xb)
       if (x >= g.x_min() - 1e-12 && x <= g.x_max() + 1e-12)
         xb_in.push_back(x);
-    const std::vector<double> x_lines =
-      graded_lines(xb_in, zones, fine, coarse, mp.grading, v_notch_zones);
+    const std::vector<double> x_lines = graded_lines(xb_in, zones, coarse, mp.grading);
 
     // Along y: uniform through the thickness, lines at notch depths and
     // window edges; jaw blocks above and below.

@@ -65,17 +65,15 @@ namespace hybeam
 
   /**
    * 1D grid lines between @p breakpoints (all kept as lines) with a size
-   * that is @p fine inside the @p fine_zones (and a zone's own size inside
-   * the @p sized_zones), grows by the factor @p grading per element away
-   * from them, and never exceeds @p coarse.
+   * that is a zone's own size inside each of the @p zones, grows by the
+   * factor @p grading per element away from them, and never exceeds
+   * @p coarse.
    */
   std::vector<double>
-  graded_lines(const std::vector<double>                    &breakpoints,
-               const std::vector<std::pair<double, double>> &fine_zones,
-               double                                        fine,
-               double                                        coarse,
-               double                                        grading,
-               const std::vector<SizedZone>                 &sized_zones = {});
+  graded_lines(const std::vector<double>    &breakpoints,
+               const std::vector<SizedZone> &zones,
+               double                        coarse,
+               double                        grading);
 
   /**
    * Build the FE mesh of the body: structured quadrilaterals (hexahedra in
